@@ -1,0 +1,80 @@
+"""HDF5 reading and writing of eigen-tables (schema: docs/schema.md)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from . import __version__
+from .atomic_io import atomic_h5
+from .eigen_table import UNITS, CylinderTable, EigenSet
+from .material import Geometry, Material
+
+ARRAYS = ("wavenumber", "frequency_hz", "norm_constant", "U_a", "U_b", "U_b1", "sigma_b1")
+
+
+class EigenTableError(ValueError):
+    """An eigen-table file is missing, truncated or belongs to other parameters."""
+
+
+def _attrs(es: EigenSet, tab: CylinderTable, n_modes: int) -> dict:
+    g, m = es.geometry, es.material
+    return {"cylinder": tab.name, "a_m": tab.a, "b_m": tab.b, "a1_m": g.a1, "b1_m": g.b1, "b2_m": g.b2,
+            "lam_Pa": m.lam, "mu_Pa": m.mu, "C_m_per_s": m.wave_speed, "rho_kg_per_m3": m.rho,
+            "N": n_modes, "cylimpact_version": __version__,
+            "normalisation": "2 pi int U^2 r dr = 1; sign: U(a) > 0"}
+
+
+def write_table(es: EigenSet, name: str, path) -> None:
+    """Write one cylinder's table (and, for 'total', the cross projections) atomically."""
+    tab = es.table(name)
+    with atomic_h5(path) as f:
+        f.attrs.update(_attrs(es, tab, tab.n_modes))
+        items = [(k, getattr(tab, k)) for k in ARRAYS] + [(f"proj_{k}", v) for k, v in tab.proj.items()]
+        if name == "total":
+            items += [("cross_inner_to_total", es.cross_inner_to_total),
+                      ("cross_outer_to_total", es.cross_outer_to_total)]
+        for key, val in items:
+            d = f.create_dataset(key, data=np.asarray(val, dtype=np.float64))
+            d.attrs["unit"] = UNITS[key]
+
+
+def _read_table(path, geo: Geometry, n_modes: int, mat: Material, name: str):
+    path = Path(path)
+    if not path.exists():
+        raise EigenTableError(f"eigen-table {path} is missing: run the eigen_table rule first")
+    try:
+        with h5py.File(path, "r") as f:
+            a = dict(f.attrs)
+            data = {k: f[k][()] for k in f.keys()}
+    except OSError as exc:
+        raise EigenTableError(f"eigen-table {path} is unreadable or truncated ({exc}); delete it and rerun") from exc
+    want = {"cylinder": name, "a1_m": geo.a1, "b1_m": geo.b1, "b2_m": geo.b2, "N": n_modes,
+            "lam_Pa": mat.lam, "mu_Pa": mat.mu, "C_m_per_s": mat.wave_speed}
+    for key, val in want.items():
+        if key not in a or (a[key] != val if isinstance(val, str) else not np.isclose(a[key], val, rtol=1e-12)):
+            raise EigenTableError(f"eigen-table {path} has {key}={a.get(key)!r}, expected {val!r}: "
+                                  "it was written for other parameters; delete it and rerun")
+    missing = [k for k in ARRAYS if k not in data]
+    if missing or len(data["wavenumber"]) != n_modes:
+        raise EigenTableError(f"eigen-table {path} is incomplete (missing {missing}); delete it and rerun")
+    tab = CylinderTable(name, a["a_m"], a["b_m"], *(data[k] for k in ARRAYS),
+                        proj={k[5:]: v for k, v in data.items() if k.startswith("proj_")})
+    return tab, data
+
+
+def read_eigen_set(paths: dict, geo: Geometry, n_modes: int, mat: Material | None = None) -> EigenSet:
+    """Read and check the three tables; paths maps 'inner'/'outer'/'total' to files."""
+    mat = mat or Material()
+    tabs, total_data = {}, None
+    for name in ("inner", "outer", "total"):
+        tabs[name], data = _read_table(paths[name], geo, n_modes, mat, name)
+        if name == "total":
+            total_data = data
+    for key in ("cross_inner_to_total", "cross_outer_to_total"):
+        if key not in total_data:
+            raise EigenTableError(f"eigen-table {paths['total']} lacks {key}; delete it and rerun")
+    return EigenSet(geo, mat, tabs["inner"], tabs["outer"], tabs["total"],
+                    total_data["cross_inner_to_total"], total_data["cross_outer_to_total"])

@@ -1,0 +1,197 @@
+"""Eigen-table numerics against independent values (paper, mpmath, quadrature, definitions)."""
+
+import mpmath as mp
+import numpy as np
+import pytest
+
+from cylimpact.eigen_table import build_eigen_set
+from cylimpact.lame import contact_pressure_coefficients, interface_compliances, unit_fields
+from cylimpact.material import Geometry, Material
+from cylimpact.modes import mode_values, wavenumbers
+from naive import (determinant, gauss_legendre_nodes, lame_sigma, lame_u,
+                   mode_shape_unnormalised, quad_inner_product)
+
+MAT = Material()
+MAIN = Geometry(0.2, 0.4, 0.6)
+CYL = {"inner": (0.2, 0.4), "outer": (0.4, 0.6), "total": (0.2, 0.6)}
+
+
+@pytest.mark.parametrize("name,f_expected", [
+    ("inner", [2608.9]), ("outer", [1523.9]), ("total", [2052.6, 6753.9, 12738.6])])
+def test_first_frequencies_match_paper_and_notes(name, f_expected):
+    k = wavenumbers(*CYL[name], 3, MAT)
+    f = k * MAT.wave_speed / (2 * np.pi)
+    np.testing.assert_allclose(f[: len(f_expected)], f_expected, atol=0.05)
+
+
+def _mp_root(k0, a, b):
+    """Root of the determinant near k0 in 40-digit arithmetic (mpmath Bessel functions)."""
+    mp.mp.dps = 40
+    beta = mp.mpf(2) / 3
+    a, b = mp.mpf(a), mp.mpf(b)
+
+    def M(z, k, r):
+        if z == "J":
+            return k * mp.besselj(0, k * r) - beta * mp.besselj(1, k * r) / r
+        return k * mp.bessely(0, k * r) - beta * mp.bessely(1, k * r) / r
+
+    D = lambda k: M("J", k, a) * M("Y", k, b) - M("J", k, b) * M("Y", k, a)
+    return mp.findroot(D, mp.mpf(k0), tol=mp.mpf(10) ** -36)
+
+
+@pytest.mark.parametrize("name", ["inner", "outer", "total"])
+def test_roots_against_mpmath(name):
+    a, b = CYL[name]
+    k = wavenumbers(a, b, 2000, MAT)
+    sample = list(range(1, 21)) + [57, 333, 1000, 1777, 2000]
+    for m in sample:
+        ref = _mp_root(k[m - 1], a, b)
+        rel = abs((mp.mpf(k[m - 1]) - ref) / ref)
+        assert rel <= 1e-12, (name, m, float(rel))
+
+
+@pytest.mark.parametrize("a,b", [(0.2, 0.4), (0.4, 0.6), (0.2, 0.6), (0.50, 0.51), (0.01, 1.0)])
+def test_no_missed_or_duplicated_root_up_to_2000(a, b):
+    """Sign changes of the determinant (jv/yv form, fine grid) give exactly our roots."""
+    n = 2000
+    k = wavenumbers(a, b, n, MAT)
+    assert np.all(np.diff(k) > 0)
+    grid = np.linspace(1e-6, k[-1] + 0.5 * np.pi / (b - a), 40 * n)
+    D = determinant(grid, a, b, MAT.beta)
+    brackets = np.flatnonzero(np.sign(D[1:]) != np.sign(D[:-1]))
+    assert len(brackets) == n
+    # each root lies in its own bracket, in order
+    idx = np.searchsorted(grid, k) - 1
+    np.testing.assert_array_equal(idx, brackets)
+
+
+def _gram(a, b, N, n_panels, order=24):
+    k = wavenumbers(a, b, N, MAT)
+    from cylimpact.modes import normalisation
+    A = normalisation(k, a, b, MAT)
+    r, w = gauss_legendre_nodes(a, b, n_panels, order)
+    U = A[:, None] * mode_shape_unnormalised(k, a, r, MAT.beta)
+    return quad_inner_product(U, U, r, w)
+
+
+@pytest.mark.parametrize("N", [200, 1000])
+@pytest.mark.parametrize("name", ["inner", "total"])
+def test_orthonormality_by_quadrature(name, N):
+    a, b = CYL[name]
+    G = _gram(a, b, N, n_panels=N, order=24)
+    assert np.abs(G - np.eye(N)).max() < 1e-10
+
+
+def test_orthonormality_thin_and_thick_walls():
+    for a, b in [(0.5, 0.51), (0.01, 1.0)]:
+        G = _gram(a, b, 200, n_panels=400, order=24)
+        assert np.abs(G - np.eye(200)).max() < 1e-10
+
+
+@pytest.fixture(scope="module")
+def eig():
+    return build_eigen_set(MAIN, 400, MAT)
+
+
+def _modes_at(tab, r):
+    U, _ = mode_values(tab.wavenumber, tab.norm_constant, tab.a, r, MAT)
+    return U
+
+
+def test_cross_projections_against_quadrature(eig):
+    """<inner mode, total mode> and <outer mode, total mode> by quadrature, incl. near-degenerate pairs.
+
+    Entries are O(1) (max ~0.7).  For a pair whose wave numbers nearly coincide the entry is a ratio
+    of two small numbers; its relative sensitivity to the double-precision roots themselves is
+    ~8 eps l / |k - l| (2e-9 at |k - l| = 1e-3; errors of both roots and both evaluations), so that
+    is the tolerance where it exceeds 1e-9 (measured: 2.5e-9 at |k - l| = 1e-3, N = 400).
+    """
+    eps = np.finfo(float).eps
+    for sub, P in (("inner", eig.cross_inner_to_total), ("outer", eig.cross_outer_to_total)):
+        tab = eig.table(sub)
+        r, w = gauss_legendre_nodes(tab.a, tab.b, 800, 24)
+        Q = quad_inner_product(_modes_at(eig.total, r), _modes_at(tab, r), r, w)
+        err = np.abs(P - Q)
+        gap = np.abs(tab.wavenumber[None, :] - eig.total.wavenumber[:, None])
+        near = gap < 1e-2
+        assert near.sum() > 50
+        cond = np.maximum(1e-9, 8 * eps * eig.total.wavenumber[:, None] / gap)
+        assert np.all(err <= 5e-13 + cond * np.abs(Q)), sub  # 5e-13: quadrature round-off
+        assert np.all(err[near] <= cond[near] * np.abs(Q[near])), sub
+        well = gap > 10.0
+        assert (err[well & (np.abs(Q) > 1e-4)] / np.abs(Q[well & (np.abs(Q) > 1e-4)])).max() <= 1e-9
+
+
+def _piecewise_field(coef, r):
+    """Unit quasi-static field [Ai, Bi, Ao, Bo] sampled at r (inner for r < b1, outer otherwise)."""
+    inner = r < MAIN.b1
+    return np.where(inner, lame_u(coef[0], coef[1], r), lame_u(coef[2], coef[3], r))
+
+
+def test_field_projections_against_quadrature(eig):
+    fields = unit_fields(MAIN, MAT)
+    for name in ("inner", "outer", "total"):
+        tab = eig.table(name)
+        # split the total domain at b1 so that the jump of the field falls on a panel edge
+        pieces = [(tab.a, MAIN.b1), (MAIN.b1, tab.b)] if name == "total" else [(tab.a, tab.b)]
+        for fname, coef in fields.items():
+            if name == "outer" and fname == "phi":
+                continue
+            Q = 0.0
+            for r0, r1 in pieces:
+                r, w = gauss_legendre_nodes(r0, r1, 800, 24)
+                f = _piecewise_field(coef, r)[None, :]
+                Q = Q + quad_inner_product(_modes_at(tab, r), f, r, w)[:, 0]
+            P = tab.proj[fname]
+            scale = np.abs(Q).max()
+            big = np.abs(Q) > 1e-4 * scale  # smaller entries: quadrature round-off dominates
+            assert (np.abs(P - Q)[big] / np.abs(Q)[big]).max() <= 1e-9, (name, fname)
+            assert np.abs(P - Q).max() <= 1e-12 * scale
+
+
+def test_quasi_static_fields_satisfy_face_and_interface_conditions():
+    lam, mu = MAT.lam, MAT.mu
+    f = unit_fields(MAIN, MAT)
+    kp, kd = contact_pressure_coefficients(MAIN, MAT)
+    a1, b1, b2 = MAIN.a1, MAIN.b1, MAIN.b2
+    s = lambda c, r, o=0: lame_sigma(c[o], c[o + 1], r, lam, mu)
+    u = lambda c, r, o=0: lame_u(c[o], c[o + 1], r)
+    rel = lambda x, y, scale: abs(x - y) / scale
+    # separated: p1 = 1 Pa at a1, free at b1
+    assert rel(s(f["phi"], a1), -1.0, 1.0) < 1e-12 and rel(s(f["phi"], b1), 0.0, 1.0) < 1e-12
+    # contact, per Pa of p1: equal tractions -kp at b1, no jump
+    P = f["psi_p"]
+    assert rel(s(P, a1), -1.0, 1) < 1e-12 and rel(s(P, b2, 2), 0.0, 1) < 1e-12
+    assert rel(s(P, b1), -kp, kp) < 1e-12 and rel(s(P, b1, 2), -kp, kp) < 1e-12
+    assert rel(u(P, b1), u(P, b1, 2), abs(u(P, b1))) < 1e-12
+    # contact, per metre of clearance: jump of exactly 1 m, free faces, equal tractions
+    D = f["psi_d"]
+    assert rel(u(D, b1) - u(D, b1, 2), 1.0, 1.0) < 1e-12
+    assert rel(s(D, a1), 0.0, abs(kd)) < 1e-12 and rel(s(D, b2, 2), 0.0, abs(kd)) < 1e-12
+    assert rel(s(D, b1), -kd, abs(kd)) < 1e-12 and rel(s(D, b1, 2), -kd, abs(kd)) < 1e-12
+
+
+def test_contact_constants_match_physics_notes():
+    """c1, c2, c3 of physics notes §4, and P2e_s = 0.15625 - 0.125 Delta_e for 0.2/0.4/0.6."""
+    lam, mu = MAT.lam, MAT.mu
+    a1, b1, b2 = MAIN.a1, MAIN.b1, MAIN.b2
+    c1 = a1**2 * b1 * (1 / (2 * (lam + mu)) + 1 / (2 * mu)) / (b1**2 - a1**2)
+    c2 = b1**3 / (2 * (lam + mu) * (b1**2 - a1**2)) + a1**2 * b1 / (2 * mu * (b1**2 - a1**2))
+    c3 = b1**3 / (2 * (lam + mu) * (b2**2 - b1**2)) + b1 * b2**2 / (2 * mu * (b2**2 - b1**2))
+    np.testing.assert_allclose(interface_compliances(MAIN, MAT), (c1, c2, c3), rtol=1e-14)
+    kp, kd = contact_pressure_coefficients(MAIN, MAT)
+    np.testing.assert_allclose([kp, kd * 1e-12], [0.15625, -0.125], rtol=1e-12)
+    # inner cylinder alone: static Ue1 = 1.25 (physics notes §4)
+    A, B = unit_fields(MAIN, MAT)["phi"][:2]
+    assert abs(lame_u(A, B, b1) * 1e12 - 1.25) < 1e-12
+
+
+def test_parseval_of_lame_projection_converges(eig):
+    """sum_m <phi, U_m>^2 -> ||phi||^2 (completeness of the inner modes)."""
+    A, B = unit_fields(MAIN, MAT)["phi"][:2]
+    r, w = gauss_legendre_nodes(MAIN.a1, MAIN.b1, 50, 24)
+    norm2 = 2 * np.pi * np.sum(w * r * lame_u(A, B, r) ** 2)
+    c = eig.inner.proj["phi"]
+    deficit = [1 - np.sum(c[:n] ** 2) / norm2 for n in (25, 100, 400)]
+    assert all(d > 0 for d in deficit) and deficit[2] < deficit[1] < deficit[0]
+    assert deficit[2] < 1e-6

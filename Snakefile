@@ -1,0 +1,50 @@
+# cylimpact: reproduction workflow (two concentric hollow elastic cylinders with a clearance).
+#
+#   snakemake --cores 2                           # full reproduction, config/config.yaml
+#   snakemake --configfile config/ci.yaml         # reduced run (CI); replaces config.yaml entirely
+#   snakemake -n                                  # plan only
+#
+# profiles/default/ is picked up automatically by Snakemake as the workflow profile.
+from snakemake.exceptions import WorkflowError
+from snakemake.utils import min_version, validate
+
+from cylimpact.config import ConfigError, validate_config
+
+min_version("8.10")
+
+# config/config.yaml is the default. A --configfile given on the command line REPLACES it
+# (instead of being deep-merged into it), so a reduced or broken file is seen exactly as
+# written: a key missing there is reported missing, not silently taken from config.yaml.
+# --config KEY=VALUE still overrides single values on top of either.
+if not workflow.overwrite_configfiles:
+
+    configfile: "config/config.yaml"
+
+
+# 1) physical and structural checks: one clean message naming key, value and what is allowed.
+#    This runs while the Snakefile is parsed, i.e. before any job is planned or run.
+try:
+    validate_config(config)
+except ConfigError as exc:
+    raise WorkflowError(str(exc)) from None
+
+# 2) Snakemake's own JSON-schema check (same schema; a symlink to the package's copy).
+validate(config, "workflow/schemas/config.schema.json")
+
+
+include: "workflow/rules/common.smk"
+
+
+# Targets come from all_targets() in common.smk: every included rule file appends to TARGETS.
+# The input function is evaluated when the DAG is built, i.e. after all includes below.
+rule all:
+    default_target: True
+    input:
+        lambda wildcards: all_targets(),
+
+
+localrules:
+    all,
+
+
+include: "workflow/rules/eigen.smk"

@@ -1,0 +1,14 @@
+# Local execution (Snakemake >= 8 reads config.v8+.yaml). Snakemake uses profiles/default/ as the
+# *workflow profile* automatically whenever it runs this Snakefile; override a key on the command
+# line (e.g. --cores 8), or switch the profile off with --workflow-profile none.
+cores: 2
+printshellcmds: true
+rerun-incomplete: true
+keep-going: false
+latency-wait: 5
+show-failed-logs: true
+# rerun a job when its code, params, inputs or outputs' metadata change (Snakemake's default set)
+rerun-triggers: [mtime, params, input, software-env, code]
+default-resources:
+  mem_mb: 2000
+  runtime: 60

@@ -1,0 +1,38 @@
+# Stage 1: eigen-tables. One job writes the three tables of a (geometry, N) set because the
+# total table's cross projections need the inner and outer modes as well.
+
+GEOMETRY_NAMES = sorted(config["geometries"])
+
+TARGETS.append(eigen_targets)
+
+
+def _eigen_mem_mb(wildcards):
+    # two N x N float64 cross-projection matrices plus work arrays; generous for N <= 2000
+    N = int(wildcards.N)
+    return 500 + (40 * N * N * 8) // 10**6
+
+
+rule eigen_table:
+    input:
+        package_sources("modes", "lame", "projections", "eigen_table", "eigen_io", "material", "atomic_io"),
+    output:
+        inner="results/eigen/{geometry}/inner_N{N}.h5",
+        outer="results/eigen/{geometry}/outer_N{N}.h5",
+        total="results/eigen/{geometry}/total_N{N}.h5",
+    params:
+        # params are a rerun trigger: a changed radius or material rebuilds the tables
+        radii=lambda wc: dict(config["geometries"][wc.geometry]),
+        material=dict(config["material"]),
+    wildcard_constraints:
+        geometry="|".join(GEOMETRY_NAMES),
+        N=r"[1-9][0-9]*",
+    log:
+        "results/logs/eigen_table/{geometry}_N{N}.log",
+    benchmark:
+        "results/benchmarks/rules/eigen_table/{geometry}_N{N}.tsv"
+    threads: 1
+    resources:
+        mem_mb=_eigen_mem_mb,
+        runtime=10,
+    script:
+        "../scripts/eigen_table.py"

@@ -1,0 +1,83 @@
+# Parameters of the reproduction (schema: workflow/schemas/config.schema.json; choices: docs/reproduction-notes.md)
+# Units: lengths m, pressures Pa, times ms (keys ending _ms), clearance Delta_e in m^3/N (= Delta*1e12/p0).
+material: {lam: 8.0e+10, mu: 8.0e+10, wave_speed: 5000.0}
+load:
+  p0: 1.0e+6          # Pa; every output is scaled by p0 (Ue = u*1e12/p0, P2e = p2/p0)
+  alpha: 0.0         # 1/s, p1 = p0*exp(alpha*t)*H(t)
+geometries:
+  main: {a1: 0.2, b1: 0.4, b2: 0.6}
+  small: {a1: 0.2, b1: 0.3, b2: 0.4}
+numerics:
+  N: 200                        # modes per cylinder (inner, outer and total each)
+  n: 100                        # dt = ((b2 - a1)/C)/n
+  detection: refined            # refined | paper
+  impact_requires_closing: true # paper mode only: an impact also needs dg/dt < 0
+  max_events_per_ms: 400        # chatter guard: stop the run with a warning beyond this rate
+  runs_per_job: 50              # runs of a sweep batched into one Snakemake job
+analysis:
+  cluster_gap_fraction: 0.25    # contacts separated by less than this x (1/f_T) form one cluster
+  transient_ms: 5.0             # cut before spectra, embeddings and counts
+  embedding_tau_ms: 0.0864
+  embedding_dim: 3
+  dimension_points: 300000
+figures:
+  fig02:
+    title: Sample responses P2e, Ue1 - De, Ue2
+    sweeps:
+      - {label: a, geometry: small, delta_e: [0.0], t_end_ms: 10, series: {quantities: [P2e, Ue1, Ue2], every: 2}}
+      - {label: b, geometry: small, delta_e: [0.1], t_end_ms: 10, series: {quantities: [P2e, Ue1, Ue2], every: 2}}
+      - {label: c, geometry: main, delta_e: [0.5], N: 150, t_end_ms: 12, series: {quantities: [P2e, Ue1, Ue2], every: 1}}
+      - {label: d, geometry: main, delta_e: [1.9], N: 150, t_end_ms: 12, series: {quantities: [P2e, Ue1, Ue2], every: 2}}
+  fig03:
+    title: The 21st cluster of Fig 2(c)
+    sweeps:
+      - {label: c, geometry: main, delta_e: [0.5], N: 150, t_end_ms: 12, series: {quantities: [P2e, Ue1, Ue2], every: 1}}
+  fig04:
+    title: N_c and N_i against N and n at De = 0.5
+    sweeps:
+      - {label: N-paper, geometry: main, delta_e: [0.5], N: [1, 2, 5, 10, 20, 50, 100, 150, 180, 200], detection: paper, t_end_ms: 20}
+      - {label: n-paper, geometry: main, delta_e: [0.5], n: [10, 20, 50, 100, 200, 500], detection: paper, t_end_ms: 20}
+      - {label: N-refined, geometry: main, delta_e: [0.5], N: [1, 2, 5, 10, 20, 50, 100, 150, 180, 200], t_end_ms: 20}
+      - {label: n-refined, geometry: main, delta_e: [0.5], n: [10, 20, 50, 100, 200, 500], t_end_ms: 20}
+  fig05:
+    title: N_c and N_i against De
+    sweeps:
+      - {label: coarse, geometry: main, delta_e: {start: 0.0, stop: 3.0, num: 301}, N: [50, 200], t_end_ms: 20}
+      - {label: zoom1, geometry: main, delta_e: {start: 0.60, stop: 0.61, num: 51}, t_end_ms: 20}
+      - {label: zoom2, geometry: main, delta_e: {start: 1.90, stop: 1.91, num: 51}, t_end_ms: 20}
+  fig06:
+    title: P2e for N = 1, 2, 200 at De = 0.1
+    sweeps:
+      - {geometry: main, delta_e: [0.1], N: [1, 2, 200], t_end_ms: 10, series: {quantities: [P2e], every: 1}}
+  fig07:
+    title: Spectra for N = 50, 100, 200 at the chaotic De
+    sweeps:
+      - {geometry: main, delta_e: [1.9], N: [50, 100, 200], t_end_ms: 100, series: {quantities: [Ue1, Ue2, P2e], every: 10}}
+  fig08:
+    title: Ue2 and P2e as De grows
+    sweeps:
+      - {geometry: main, delta_e: [0.1, 0.3, 0.5, 0.6, 0.8, 1.2, 1.5, 1.9, 2.4], t_end_ms: 10, series: {quantities: [Ue2, P2e], every: 2}}
+  fig09:
+    title: Phase portrait at De = 0.1
+    sweeps:
+      - {geometry: main, delta_e: [0.1], t_end_ms: 50, series: {quantities: [Ue1, V1, Ue2, V2], t0_ms: 5, every: 2}}
+  fig10:
+    title: Spectra along the route to chaos
+    sweeps:
+      - {geometry: main, delta_e: [0.3, 0.6, 1.0, 1.5, 1.9], t_end_ms: 100, series: {quantities: [Ue1, Ue2], every: 10}}
+  fig11:
+    title: Intermittency near De = 2.725
+    sweeps:
+      - {geometry: main, delta_e: [2.70, 2.72, 2.725, 2.73], t_end_ms: 200, series: {quantities: [Ue2], every: 10}}
+  fig12:
+    title: 3-D delay embedding of Ue2
+    sweeps:
+      - {geometry: main, delta_e: [0.3, 0.6, 0.8, 1.0], t_end_ms: 2885, series: {quantities: [Ue2], t0_ms: 5, every: 12}}
+  fig13:
+    title: 3-D delay embedding, rotated view
+    sweeps:
+      - {geometry: main, delta_e: [0.3, 0.6, 0.8, 1.0], t_end_ms: 2885, series: {quantities: [Ue2], t0_ms: 5, every: 12}}
+  fig14:
+    title: Information dimension against De
+    sweeps:
+      - {geometry: main, delta_e: {start: 0.1, stop: 2.0, num: 20}, t_end_ms: 2885, series: {quantities: [Ue2], t0_ms: 5, every: 12}}

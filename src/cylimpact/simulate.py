@@ -1,0 +1,191 @@
+"""Driver of the modal solver: one run of one clearance through every impact and separation.
+
+Between events the motion is exact (kernel.advance); at each event the field is projected onto
+the new basis (transitions).  Two detection modes (docs/reproduction-notes.md):
+  'refined' - each event located by root finding to <= 1e-12 s, with a curvature bound that
+              certifies no zero of the event function is missed between grid points;
+  'paper'   - the event is put at the first grid point where its condition holds.
+"""
+
+from __future__ import annotations
+
+import time
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import event_loop
+from .lame import contact_pressure_coefficients
+from .modal_model import QUANTITIES, ModalModel, State
+
+IMPACT, SEPARATION = 1, 2
+EVENT_TOL_S = 5e-13       # width of the last bracket of an event time (s); the secant inside is far tighter
+MIN_SUBSTEP_S = 1e-12     # smallest interval the certified search subdivides (s)
+ARM_GUARD_PERIODS = 4     # disarmed search lasts at most this many periods of the top mode
+
+
+class ChatterWarning(RuntimeWarning):
+    """Events came faster than the configured cap; the run was stopped early."""
+
+
+@dataclass
+class SeriesSpec:
+    """Time series to record: quantities (modal_model.QUANTITIES), window t0..t1 (s), every k steps."""
+
+    quantities: tuple = ()
+    t0: float = 0.0
+    t1: float = np.inf
+    every: int = 1
+
+
+@dataclass
+class RunResult:
+    """Event table, optional time series and diagnostics of one run (scaled units, s)."""
+
+    params: dict
+    events: dict                 # arrays: time, kind, Ue1, Ue2, P2e_peak, energy_before, energy_after, arm_delay, forced
+    series: dict = field(default_factory=dict)
+    status: str = "complete"     # complete | chatter
+    t_stop: float = 0.0
+    wall_s: float = 0.0
+    n_steps: int = 0
+
+
+def time_step(model: ModalModel, n: int) -> float:
+    """The paper's step dt = ((b2 - a1)/C)/n (s)."""
+    g = model.eig.geometry
+    return (g.b2 - g.a1) / model.eig.material.wave_speed / n
+
+
+def _w_from_q(st: State, q, qd, P, alpha):
+    return (q - st.particular * P) - 1j * (qd - st.particular * alpha * P) / st.omega
+
+
+def _sample_weights(st: State, quantities, alpha, M):
+    """(wre, wim, x0, x1) rows for the requested quantities in state st, padded to M columns."""
+    m = len(st.omega)
+    Q = max(1, len(quantities))
+    wre, wim = np.zeros((Q, M)), np.zeros((Q, M))
+    x0, x1 = np.zeros(Q), np.zeros(Q)
+    rows = {"Ue1": 1, "Ue2": 2, "P2e": 3}
+    for k, qname in enumerate(quantities):
+        if qname in rows:
+            r = rows[qname]
+            wre[k, :m], x0[k], x1[k] = st.W[r], st.X0[r], st.X1_eff[r]
+        elif qname in ("V1", "V2"):
+            r = 1 if qname == "V1" else 2
+            wim[k, :m], x1[k] = -st.W[r] * st.omega, st.X1_eff[r] * alpha
+        else:  # contact flag
+            x0[k] = 1.0 if st.name == "contact" else 0.0
+    return wre, wim, x0, x1
+
+
+def _pad(rows, M, fill=0.0):
+    out = np.full((len(rows), M), fill)
+    for k, r in enumerate(rows):
+        out[k, :len(r)] = r
+    return out
+
+
+def _packed_states(model: ModalModel, dt, quantities):
+    """Arrays of shape (2, Mmax, ...) for event_loop.run_loop (state 0 separated, 1 contact)."""
+    sts = (model.separated, model.contact)
+    M = len(model.separated.omega)
+    levels = max(1, int(np.ceil(np.log2(dt / EVENT_TOL_S))))
+    omega = _pad([st.omega for st in sts], M, 1.0)
+    ang = omega[:, None, :] * dt / 2.0 ** np.arange(1, levels + 1)[None, :, None]
+    samp = [_sample_weights(st, quantities, model.alpha, M) for st in sts]
+    W = np.zeros((2, 4, M))
+    for k, st in enumerate(sts):
+        W[k, :, :len(st.omega)] = st.W
+    return dict(
+        Ms=np.array([len(st.omega) for st in sts]), omega=omega,
+        part=_pad([st.particular for st in sts], M), W=W,
+        X0=np.array([st.X0 for st in sts]), X1=np.array([st.X1_eff for st in sts]),
+        a1u=np.array([st.a1_u for st in sts], dtype=float),
+        cr=np.cos(omega * dt), ci=np.sin(omega * dt), dyr=np.cos(ang), dyi=np.sin(ang),
+        ws_r=np.empty((levels + 2, M)), ws_i=np.empty((levels + 2, M)),
+        a=W[:, 0, :].copy(), b=-W[:, 0, :] * omega,
+        guard_steps=np.array([int(np.ceil(ARM_GUARD_PERIODS * 2 * np.pi / st.omega.max() / dt)) for st in sts]),
+        wre=np.array([x[0] for x in samp]), wim=np.array([x[1] for x in samp]),
+        x0s=np.array([x[2] for x in samp]), x1s=np.array([x[3] for x in samp]))
+
+
+def _transition_vectors(model: ModalModel):
+    I, O, T = model.eig.inner, model.eig.outer, model.eig.total
+    return np.array([T.proj["phi"] - T.proj["psi_p"], T.proj["psi_d"], I.proj["psi_p"] - I.proj["phi"],
+                     I.proj["psi_d"], O.proj["psi_p"], O.proj["psi_d"]])
+
+
+def _initial_state(model: ModalModel):
+    """Start from rest with p1 applied: separated for Delta > 0, in contact for Delta = 0."""
+    a = model.alpha
+    if model.delta > 0.0:
+        st, proj = model.separated, np.concatenate([model.eig.inner.proj["phi"], np.zeros(model.n_modes)])
+    else:
+        st, proj = model.contact, model.eig.total.proj["psi_p"]
+    return st, -model.p0 * proj, -model.p0 * a * proj
+
+
+EVENT_KEYS = ("time", "kind", "Ue1", "Ue2", "P2e_peak", "energy_before", "energy_after", "arm_delay", "forced")
+
+
+def run(model: ModalModel, t_end: float, n: int = 100, detection: str = "refined",
+        impact_requires_closing: bool = True, max_events_per_ms: int = 400,
+        series: SeriesSpec | None = None) -> RunResult:
+    """Simulate 0 <= t <= t_end (s) at step divisor n; see the module docstring for `detection`."""
+    if detection not in ("refined", "paper"):
+        raise ValueError(f"detection must be 'refined' or 'paper', got {detection!r}")
+    if not (np.isfinite(t_end) and t_end > 0):
+        raise ValueError(f"t_end = {t_end!r} must be a finite time > 0 (s)")
+    if int(n) != n or n < 1:
+        raise ValueError(f"n = {n!r} must be an integer >= 1")
+    wall0 = time.perf_counter()
+    dt = time_step(model, n)
+    i_end = int(round(t_end / dt))
+    alpha, geo, mat = model.alpha, model.eig.geometry, model.eig.material
+    series = series or SeriesSpec()
+    qs = tuple(series.quantities)
+    unknown = set(qs) - set(QUANTITIES)
+    if unknown:
+        raise ValueError(f"unknown series quantities {sorted(unknown)}; allowed {QUANTITIES}")
+    s_i0 = int(np.ceil(series.t0 / dt - 1e-9))
+    s_i1 = min(i_end, int(np.floor(min(series.t1, t_end) / dt + 1e-9)))
+    n_samp = max(0, (s_i1 - s_i0) // series.every + 1) if qs else 0
+    out = np.full((n_samp, max(1, len(qs))), np.nan)
+    pk = _packed_states(model, dt, qs)
+    st, q, qd = _initial_state(model)
+    s0 = 0 if st.name == "separated" else 1
+    w = np.zeros(pk["omega"].shape[1], complex)
+    w[:len(st.omega)] = _w_from_q(st, q, qd, 1.0, alpha)
+    wr, wi = w.real.copy(), w.imag.copy()
+    if n_samp and s_i0 == 0:  # the state at t = 0
+        out[0] = pk["x0s"][s0] + pk["x1s"][s0] + pk["wre"][s0] @ wr + pk["wim"][s0] @ wi
+    cap = max_events_per_ms * (int(np.ceil(t_end * 1e3)) + 1) + 2
+    ev = {k: np.zeros(cap, np.int8 if k in ("kind", "forced") else float) for k in EVENT_KEYS}
+    kp, kd = contact_pressure_coefficients(geo, mat)
+    P_IT, P_OT = np.ascontiguousarray(model.P_IT), np.ascontiguousarray(model.P_OT)
+    p_hi, p_lo = max(1.0, np.exp(alpha * t_end)), min(1.0, np.exp(alpha * t_end))
+    n_ev, code, t_stop = event_loop.run_loop(
+        pk["Ms"], model.n_modes, pk["omega"], pk["part"], pk["W"], pk["X0"], pk["X1"], pk["a1u"],
+        pk["cr"], pk["ci"], pk["dyr"], pk["dyi"], pk["ws_r"], pk["ws_i"], pk["a"], pk["b"], pk["guard_steps"],
+        pk["wre"], pk["wim"], pk["x0s"], pk["x1s"], out, s_i0, series.every,
+        P_IT, P_OT, np.ascontiguousarray(P_IT.T), np.ascontiguousarray(P_OT.T), _transition_vectors(model),
+        model.p0, alpha, model.delta, kp, kd, geo.a1, geo.b1, mat.rho, dt, i_end, detection == "paper",
+        impact_requires_closing, EVENT_TOL_S, MIN_SUBSTEP_S, p_hi, p_lo, max_events_per_ms, s0, wr, wi,
+        *(ev[k] for k in EVENT_KEYS))
+    status = {0: "complete", 1: "chatter", 2: "chatter"}[code]
+    if status != "complete":
+        warnings.warn(f"more than {max_events_per_ms} events within 1 ms before t = {t_stop:.6g} s "
+                      f"(delta_e = {model.delta * 1e12 / model.p0:g}, N = {model.n_modes}, n = {n}): "
+                      "run stopped", ChatterWarning)
+    params = {"delta_e": model.delta * 1e12 / model.p0, "N": model.n_modes, "n": n, "dt_s": dt,
+              "t_end_s": t_end, "detection": detection, "impact_requires_closing": impact_requires_closing,
+              "alpha_per_s": alpha, "p0_Pa": model.p0, "max_events_per_ms": max_events_per_ms}
+    res = RunResult(params, {k: v[:n_ev].copy() for k, v in ev.items()}, status=status, t_stop=t_stop,
+                    wall_s=time.perf_counter() - wall0, n_steps=i_end)
+    if qs:
+        res.series = {"t": (s_i0 + series.every * np.arange(n_samp)) * dt}
+        res.series.update({q_: out[:, k] for k, q_ in enumerate(qs)})
+    return res

@@ -48,3 +48,6 @@ localrules:
 
 
 include: "workflow/rules/eigen.smk"
+include: "workflow/rules/simulate.smk"
+include: "workflow/rules/analysis.smk"
+include: "workflow/rules/figures.smk"

@@ -70,14 +70,16 @@ figures:
     sweeps:
       - {geometry: main, delta_e: [2.70, 2.72, 2.725, 2.73], t_end_ms: 200, series: {quantities: [Ue2], every: 10}}
   fig12:
-    title: 3-D delay embedding of Ue2
+    title: 3-D delay embedding of Ue2 (shares the run set of fig14)
+    options: {show_delta_e: [0.3, 0.6, 0.8, 1.0]}
     sweeps:
-      - {geometry: main, delta_e: [0.3, 0.6, 0.8, 1.0], t_end_ms: 2885, series: {quantities: [Ue2], t0_ms: 5, every: 12}}
+      - {geometry: main, delta_e: [0.1, 0.3, 0.5, 0.6, 0.8, 1.0, 1.2, 1.5, 1.9, 2.4], t_end_ms: 2885, series: {quantities: [Ue2], t0_ms: 5, every: 12}}
   fig13:
-    title: 3-D delay embedding, rotated view
+    title: 3-D delay embedding, rotated view (shares the run set of fig14)
+    options: {show_delta_e: [0.3, 0.6, 0.8, 1.0]}
     sweeps:
-      - {geometry: main, delta_e: [0.3, 0.6, 0.8, 1.0], t_end_ms: 2885, series: {quantities: [Ue2], t0_ms: 5, every: 12}}
+      - {geometry: main, delta_e: [0.1, 0.3, 0.5, 0.6, 0.8, 1.0, 1.2, 1.5, 1.9, 2.4], t_end_ms: 2885, series: {quantities: [Ue2], t0_ms: 5, every: 12}}
   fig14:
     title: Information dimension against De
     sweeps:
-      - {geometry: main, delta_e: {start: 0.1, stop: 2.0, num: 20}, t_end_ms: 2885, series: {quantities: [Ue2], t0_ms: 5, every: 12}}
+      - {geometry: main, delta_e: [0.1, 0.3, 0.5, 0.6, 0.8, 1.0, 1.2, 1.5, 1.9, 2.4], t_end_ms: 2885, series: {quantities: [Ue2], t0_ms: 5, every: 12}}

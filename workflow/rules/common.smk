@@ -79,3 +79,54 @@ def benchmark_path(rule_name, stem):
 
 def log_path(rule_name, stem):
     return f"results/logs/{rule_name}/{stem}.log"
+
+
+# ------------------------------------------------------------------ sweeps, chunks and figures
+
+from cylimpact.config import sweep_chunks, resolved_sweep, sweep_id
+from cylimpact.figures import NEEDS as FIGURE_NEEDS
+
+RUNS_PER_JOB = config["numerics"]["runs_per_job"]
+FIGURES = sorted(config["figures"])
+
+
+def chunks(sid):
+    """The chunks (one N each, at most runs_per_job runs) of sweep sid."""
+    return sweep_chunks(SWEEPS[sid], RUNS_PER_JOB)
+
+
+def chunk_of(sid, N, index):
+    for c in chunks(sid):
+        if c["N"] == int(N) and c["index"] == int(index):
+            return c
+    raise WorkflowError(f"sweep {sid} has no chunk N={N} index={index}")
+
+
+def sim_files(sid):
+    return [f"results/sim/{sid}/N{c['N']}_c{c['index']}.h5" for c in chunks(sid)]
+
+
+def figure_sweeps(fig):
+    """Sweep ids of one figure, in the order of its config entry."""
+    if fig not in config["figures"]:
+        raise WorkflowError(f"figure {fig!r} is not defined in the config; defined: {FIGURES}")
+    return [sweep_id(resolved_sweep(config, sw)) for sw in config["figures"][fig]["sweeps"]]
+
+
+ANALYSIS_FILES = {
+    "counts": ("counts.csv", "clusters.csv"),
+    "spectra": ("spectra.h5", "peaks.csv"),
+    "dimension": ("dimension.csv", "dimension_curves.h5"),
+}
+
+
+def figure_inputs(fig):
+    """Every file figure `fig` reads: its sweeps' simulation files and analysis outputs."""
+    out = []
+    for sid in figure_sweeps(fig):
+        for need in FIGURE_NEEDS[fig]:
+            if need == "series":
+                out += sim_files(sid)
+            else:
+                out += [f"results/analysis/{sid}/{name}" for name in ANALYSIS_FILES[need]]
+    return out

@@ -1,0 +1,81 @@
+"""`cylimpact simulate`: one case from flags, written in the same HDF5 layout as the workflow."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import tempfile
+from pathlib import Path
+
+from .material import Material
+
+_QUANTITIES = ("Ue1", "Ue2", "P2e", "V1", "V2", "contact")
+
+
+def _number(label, unit, low=None, strict=False, integer=False):
+    def parse(text):
+        try:
+            v = int(text) if integer else float(text)
+        except ValueError:
+            kind = "a whole number" if integer else "a number"
+            raise argparse.ArgumentTypeError(f"{label} = {text!r} is not {kind} ({unit})") from None
+        if not math.isfinite(v):
+            raise argparse.ArgumentTypeError(f"{label} = {text} must be finite ({unit})")
+        if low is not None and (v <= low if strict else v < low):
+            raise argparse.ArgumentTypeError(f"{label} = {text} must be {'>' if strict else '>='} {low} ({unit})")
+        return v
+    return parse
+
+
+def add_parser(subparsers):
+    p = subparsers.add_parser(
+        "simulate", help="simulate one clearance and write an HDF5 file",
+        description="Run the modal solver for one case (radii, clearance, N, n, window, detection) and "
+                    "write OUT (same layout as results/sim/*.h5, docs/schema.md).")
+    p.add_argument("--a1", type=_number("a1", "m", 0, True), default=0.2, help="inner radius of the inner cylinder (m; default %(default)s)")
+    p.add_argument("--b1", type=_number("b1", "m", 0, True), default=0.4, help="interface radius (m; default %(default)s)")
+    p.add_argument("--b2", type=_number("b2", "m", 0, True), default=0.6, help="outer radius of the outer cylinder (m; default %(default)s)")
+    p.add_argument("--delta-e", type=_number("delta-e", "m^3/N", 0), required=True, help="clearance Delta_e = Delta 1e12/p0 (m^3/N, >= 0)")
+    p.add_argument("--N", type=_number("N", "modes", 1, integer=True), default=200, help="modes per cylinder (default %(default)s)")
+    p.add_argument("--n", type=_number("n", "steps", 1, integer=True), default=100, help="step divisor, dt = ((b2-a1)/C)/n (default %(default)s)")
+    p.add_argument("--t-end-ms", type=_number("t-end-ms", "ms", 0, True), default=50.0, help="simulated time (ms; default %(default)s)")
+    p.add_argument("--detection", choices=("refined", "paper"), default="refined", help="event detection (default %(default)s)")
+    p.add_argument("--no-closing", action="store_true", help="paper mode: do not require a closing gap at impact")
+    p.add_argument("--alpha", type=_number("alpha", "1/s"), default=0.0, help="p1 = p0 exp(alpha t) (1/s; default 0)")
+    p.add_argument("--p0", type=_number("p0", "Pa", 0, True), default=1e6, help="load amplitude (Pa; outputs are scaled by it)")
+    p.add_argument("--series", nargs="*", choices=_QUANTITIES, default=["Ue1", "Ue2", "P2e"], help="time series to store")
+    p.add_argument("--every", type=_number("every", "steps", 1, integer=True), default=1, help="store every k-th step")
+    p.add_argument("--max-events-per-ms", type=_number("max-events-per-ms", "1/ms", 1, integer=True), default=400,
+                   help="chatter guard (default %(default)s)")
+    p.add_argument("--out", type=Path, required=True, help="output HDF5 file")
+    p.set_defaults(_parser=p)
+    return p
+
+
+def run(args) -> int:
+    from .eigen_table import build_eigen_set
+    from .material import Geometry
+    from .pipeline import simulate_chunk
+    from .cli_eigen import table_paths
+    from .eigen_io import write_table
+
+    if not args.a1 < args.b1 < args.b2:
+        args._parser.error(f"radii must satisfy a1 < b1 < b2, got {args.a1}, {args.b1}, {args.b2} (m)")
+    mat = Material()
+    spec = {"geometry": "cli", "radii": {"a1": args.a1, "b1": args.b1, "b2": args.b2},
+            "material": {"lam": mat.lam, "mu": mat.mu, "wave_speed": mat.wave_speed}, "p0": args.p0,
+            "alpha": args.alpha, "delta_e": [args.delta_e], "N": [args.N], "n": [args.n],
+            "detection": args.detection, "impact_requires_closing": not args.no_closing,
+            "max_events_per_ms": args.max_events_per_ms, "t_end_ms": args.t_end_ms,
+            "series": ({"quantities": list(args.series), "t0_ms": 0.0, "t1_ms": args.t_end_ms,
+                        "every": args.every} if args.series else None)}
+    chunk = {"N": args.N, "index": 0, "runs": [{"N": args.N, "n": args.n, "delta_e": args.delta_e}]}
+    es = build_eigen_set(Geometry(args.a1, args.b1, args.b2), args.N, mat)
+    with tempfile.TemporaryDirectory() as tmp:
+        paths = table_paths(tmp, args.N)
+        for name, path in paths.items():
+            write_table(es, name, path)
+        (res,) = simulate_chunk(spec, chunk, paths, args.out, log=sys.stderr)
+    print(f"wrote {args.out}: {len(res.events['time'])} events, status {res.status}, {res.wall_s:.3f} s")
+    return 0

@@ -1,0 +1,24 @@
+"""Figures 2-14 of the paper, one module per figure (figNN.py with a `render(ctx)` function).
+
+NEEDS says which stage outputs each figure reads; the workflow computes only those.
+  'series'   : the sweep's simulation files (time series and event tables)
+  'counts'   : results/analysis/<sweep>/counts.csv and clusters.csv
+  'spectra'  : results/analysis/<sweep>/spectra.h5 and peaks.csv
+  'dimension': results/analysis/<sweep>/dimension.csv and dimension_curves.h5
+"""
+
+NEEDS = {
+    "fig02": ("series", "counts"),
+    "fig03": ("series", "counts"),
+    "fig04": ("counts",),
+    "fig05": ("counts",),
+    "fig06": ("series", "counts"),
+    "fig07": ("spectra",),
+    "fig08": ("series", "counts"),
+    "fig09": ("series",),
+    "fig10": ("spectra",),
+    "fig11": ("series",),
+    "fig12": ("series",),
+    "fig13": ("series",),
+    "fig14": ("dimension",),
+}

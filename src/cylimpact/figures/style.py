@@ -1,0 +1,78 @@
+"""Shared plotting style, the data context handed to each figure, and atomic saving."""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from ..analysis_io import read_dimension_curves, read_spectra, read_sweep  # noqa: E402
+from ..atomic_io import atomic_path  # noqa: E402
+
+plt.rcParams.update({"figure.dpi": 110, "savefig.dpi": 150, "font.size": 9, "axes.titlesize": 9,
+                     "axes.labelsize": 9, "legend.fontsize": 8, "axes.grid": True, "grid.alpha": 0.3,
+                     "lines.linewidth": 0.8})
+
+UNITS = {"t": "t (ms)", "Ue1": r"$U_{e1}$ (m$^3$/N)", "Ue2": r"$U_{e2}$ (m$^3$/N)", "P2e": r"$P_{2e}$ (–)",
+         "V1": r"$\dot U_{e1}$ (m$^3$/(N s))", "V2": r"$\dot U_{e2}$ (m$^3$/(N s))", "f": "f (Hz)"}
+
+
+@dataclass
+class FigureContext:
+    """What one figure may read: its sweeps (in config order) and their stage outputs."""
+
+    name: str
+    entry: dict
+    sweeps: dict                 # sweep id -> resolved spec
+    order: list                  # sweep ids in the order of the figure's config entry
+    files: list                  # every input file of the figure
+    analysis: dict = field(default_factory=dict)
+
+    def _files(self, sid, suffix=".h5", folder="results/sim"):
+        return sorted(f for f in self.files if f"{folder}/{sid}/" in f and f.endswith(suffix))
+
+    def runs(self, sid, series=True):
+        """Runs of a sweep (params, events, series) from its simulation files."""
+        return read_sweep(self._files(sid), self.sweeps[sid], series=series)
+
+    def table(self, sid, name):
+        """An analysis CSV (counts, clusters, peaks, dimension) of a sweep."""
+        return pd.read_csv(f"results/analysis/{sid}/{name}.csv")
+
+    def spectra(self, sid):
+        return read_spectra(f"results/analysis/{sid}/spectra.h5")
+
+    def curves(self, sid):
+        return read_dimension_curves(f"results/analysis/{sid}/dimension_curves.h5")
+
+    def label(self, sid):
+        return self.entry["sweeps"][self.order.index(sid)].get("label", "")
+
+
+def caption(spec: dict, extra: str = "") -> str:
+    """The caption parameters of a sweep, for the figure title."""
+    r = spec["radii"]
+    N = ",".join(map(str, spec["N"]))
+    n = ",".join(map(str, spec["n"]))
+    return (f"$a_1$={r['a1']} m, $b_1$={r['b1']} m, $b_2$={r['b2']} m, α={spec['alpha']} 1/s, N={N}, n={n}, "
+            f"{spec['detection']} events" + (f", {extra}" if extra else ""))
+
+
+def save(fig, png, pdf):
+    """Write the figure as PNG and PDF, each atomically."""
+    for path in (png, pdf):
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, format=Path(path).suffix[1:], bbox_inches="tight")
+    plt.close(fig)
+
+
+def render(ctx: FigureContext, png, pdf):
+    """Render figure ctx.name with its module's `draw(ctx) -> matplotlib Figure`."""
+    mod = importlib.import_module(f"cylimpact.figures.{ctx.name}")
+    save(mod.draw(ctx), png, pdf)

@@ -1,0 +1,58 @@
+"""Batch runners used by the workflow scripts and the CLI (no Snakemake here).
+
+A sweep (config.resolved_sweep) is split into chunks of runs with one N each
+(config.sweep_chunks); `simulate_chunk` runs one chunk and writes one HDF5 file.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+import warnings
+
+from .eigen_io import read_eigen_set
+from .material import Geometry, Material
+from .modal_model import build_model
+from .sim_io import write_runs
+from .simulate import ChatterWarning, SeriesSpec, run
+
+
+def set_threads(threads: int) -> None:
+    """Tie numba's (and BLAS's) thread count to the job's threads."""
+    import numba
+
+    numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
+    os.environ.setdefault("OMP_NUM_THREADS", str(threads))
+
+
+def series_spec(spec: dict) -> SeriesSpec | None:
+    """The SeriesSpec of a resolved sweep (times converted from ms to s), or None."""
+    s = spec.get("series")
+    if not s:
+        return None
+    return SeriesSpec(tuple(s["quantities"]), s["t0_ms"] * 1e-3, s["t1_ms"] * 1e-3, int(s["every"]))
+
+
+def simulate_chunk(spec: dict, chunk: dict, eigen_paths: dict, out_path, log=None) -> list:
+    """Run every run of `chunk` (runs sharing one N) of sweep `spec`; write them to out_path."""
+    geo = Geometry(**{k: float(spec["radii"][k]) for k in ("a1", "b1", "b2")})
+    mat = Material(**{k: float(spec["material"][k]) for k in ("lam", "mu", "wave_speed")})
+    N = int(chunk["N"])
+    eig = read_eigen_set(eigen_paths, geo, N, mat)
+    results = []
+    for k, r in enumerate(chunk["runs"]):
+        model = build_model(eig, float(r["delta_e"]), p0=float(spec["p0"]), alpha=float(spec["alpha"]))
+        t0 = time.perf_counter()
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", ChatterWarning)
+            res = run(model, spec["t_end_ms"] * 1e-3, n=int(r["n"]), detection=spec["detection"],
+                      impact_requires_closing=spec["impact_requires_closing"],
+                      max_events_per_ms=int(spec["max_events_per_ms"]), series=series_spec(spec))
+        results.append(res)
+        if log is not None:
+            msg = "; ".join(str(w.message) for w in caught)
+            print(f"[{k + 1}/{len(chunk['runs'])}] delta_e={r['delta_e']:g} N={N} n={r['n']}: "
+                  f"{len(res.events['time'])} events, {res.status}, {time.perf_counter() - t0:.2f} s"
+                  + (f" WARNING {msg}" if msg else ""), file=log, flush=True)
+    write_runs(out_path, results, spec, chunk)
+    return results

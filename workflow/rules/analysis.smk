@@ -1,0 +1,72 @@
+# Stages 3-5: counts and clusters, spectra, delay embedding and information dimension.
+# Each reads every simulation file of one sweep; only sweeps some figure needs are analysed.
+
+ANALYSIS_CODE = package_sources("analysis_pipeline", "clusters", "spectra", "embedding", "dimension", "sim_io")
+
+
+rule counts:
+    input:
+        sims=lambda wc: sim_files(wc.sweep),
+        code=ANALYSIS_CODE,
+    output:
+        counts="results/analysis/{sweep}/counts.csv",
+        clusters="results/analysis/{sweep}/clusters.csv",
+    params:
+        spec=lambda wc: SWEEPS[wc.sweep],
+        gap_fraction=config["analysis"]["cluster_gap_fraction"],
+    log:
+        "results/logs/counts/{sweep}.log",
+    benchmark:
+        "results/benchmarks/rules/counts/{sweep}.tsv"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    script:
+        "../scripts/counts.py"
+
+
+rule spectra:
+    input:
+        sims=lambda wc: sim_files(wc.sweep),
+        code=ANALYSIS_CODE,
+    output:
+        spectra="results/analysis/{sweep}/spectra.h5",
+        peaks="results/analysis/{sweep}/peaks.csv",
+    params:
+        spec=lambda wc: SWEEPS[wc.sweep],
+        t_cut_ms=config["analysis"]["transient_ms"],
+    log:
+        "results/logs/spectra/{sweep}.log",
+    benchmark:
+        "results/benchmarks/rules/spectra/{sweep}.tsv"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    script:
+        "../scripts/spectra.py"
+
+
+rule dimension:
+    input:
+        sims=lambda wc: sim_files(wc.sweep),
+        code=ANALYSIS_CODE,
+    output:
+        table="results/analysis/{sweep}/dimension.csv",
+        curves="results/analysis/{sweep}/dimension_curves.h5",
+    params:
+        spec=lambda wc: SWEEPS[wc.sweep],
+        tau_ms=config["analysis"]["embedding_tau_ms"],
+        dim=config["analysis"]["embedding_dim"],
+        n_points=config["analysis"]["dimension_points"],
+    log:
+        "results/logs/dimension/{sweep}.log",
+    benchmark:
+        "results/benchmarks/rules/dimension/{sweep}.tsv"
+    threads: 1
+    resources:
+        mem_mb=4000,
+        runtime=30,
+    script:
+        "../scripts/dimension.py"

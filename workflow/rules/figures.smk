@@ -1,0 +1,29 @@
+# Stage 6: Figures 2-14 (PNG and PDF) from the stage outputs each one reads (cylimpact.figures.NEEDS).
+
+TARGETS.append(lambda: expand("results/figures/{fig}.{ext}", fig=FIGURES, ext=("png", "pdf")))
+
+
+rule figure:
+    input:
+        data=lambda wc: figure_inputs(wc.fig),
+        code=lambda wc: package_sources("figures.__init__", "figures.style", f"figures.{wc.fig}"),
+    output:
+        png="results/figures/{fig}.png",
+        pdf="results/figures/{fig}.pdf",
+    params:
+        entry=lambda wc: config["figures"][wc.fig],
+        sweeps=lambda wc: {sid: SWEEPS[sid] for sid in figure_sweeps(wc.fig)},
+        order=lambda wc: figure_sweeps(wc.fig),
+        analysis=config["analysis"],
+    wildcard_constraints:
+        fig=r"fig[0-9]{2}",
+    log:
+        "results/logs/figure/{fig}.log",
+    benchmark:
+        "results/benchmarks/rules/figure/{fig}.tsv"
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=10,
+    script:
+        "../scripts/figure.py"

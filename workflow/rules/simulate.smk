@@ -1,0 +1,32 @@
+# Stage 2: per-clearance simulation. A sweep's runs are batched into jobs of at most
+# numerics.runs_per_job runs with one N each, so a sweep of hundreds of clearances costs a few
+# jobs, not hundreds (local runs ignore `group:`).
+
+
+def _sim_eigen(wc):
+    return list(eigen_paths(SWEEPS[wc.sweep]["geometry"], int(wc.N)).values())
+
+
+rule simulate:
+    input:
+        eigen=_sim_eigen,
+        code=package_sources("eigen_io", "modal_model", "kernel", "event_loop", "simulate", "sim_io", "pipeline", "lame"),
+    output:
+        "results/sim/{sweep}/N{N}_c{chunk}.h5",
+    params:
+        spec=lambda wc: SWEEPS[wc.sweep],
+        chunk=lambda wc: chunk_of(wc.sweep, wc.N, wc.chunk),
+    wildcard_constraints:
+        sweep=r"[0-9a-f]{12}",
+        N=r"[1-9][0-9]*",
+        chunk=r"[0-9]+",
+    log:
+        "results/logs/simulate/{sweep}_N{N}_c{chunk}.log",
+    benchmark:
+        "results/benchmarks/rules/simulate/{sweep}_N{N}_c{chunk}.tsv"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=60,
+    script:
+        "../scripts/simulate_chunk.py"

@@ -1,0 +1,9 @@
+"""Snakemake script of rule simulate: run one chunk of a sweep and write its HDF5 file."""
+from cylimpact.material import CYLINDERS
+from cylimpact.pipeline import set_threads, simulate_chunk
+
+sm = snakemake  # noqa: F821  (injected by Snakemake)
+set_threads(sm.threads)
+with open(sm.log[0], "w") as log:
+    paths = dict(zip(CYLINDERS, sm.input.eigen))
+    simulate_chunk(dict(sm.params.spec), dict(sm.params.chunk), paths, sm.output[0], log=log)

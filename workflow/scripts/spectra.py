@@ -1,0 +1,13 @@
+"""Snakemake script of rule spectra: amplitude spectra and peak tables of a sweep's series."""
+from cylimpact.analysis_io import read_sweep, write_spectra
+from cylimpact.analysis_pipeline import spectra
+from cylimpact.atomic_io import write_csv
+
+sm = snakemake  # noqa: F821
+with open(sm.log[0], "w") as log:
+    runs = read_sweep(sm.input.sims, dict(sm.params.spec))
+    t_cut = float(sm.params.t_cut_ms) * 1e-3
+    arrays, peaks = spectra(runs, t_cut)
+    write_spectra(sm.output.spectra, arrays, runs, t_cut)
+    write_csv(peaks, sm.output.peaks)
+    print(f"{len(runs)} runs, {len(arrays)} spectra, {len(peaks)} peaks", file=log)

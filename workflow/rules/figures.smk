@@ -27,3 +27,13 @@ rule figure:
         runtime=10,
     script:
         "../scripts/figure.py"
+
+
+# Every stage output some figure reads, without rendering (snakemake figure_data).
+rule figure_data:
+    input:
+        lambda wc: sorted({f for fig in FIGURES for f in figure_inputs(fig)}),
+
+
+localrules:
+    figure_data,

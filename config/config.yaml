@@ -64,7 +64,7 @@ figures:
   fig10:
     title: Spectra along the route to chaos
     sweeps:
-      - {geometry: main, delta_e: [0.3, 0.6, 1.0, 1.5, 1.9], t_end_ms: 100, series: {quantities: [Ue1, Ue2], every: 10}}
+      - {geometry: main, delta_e: [0.1, 0.3, 0.6, 1.0, 1.5, 1.9], t_end_ms: 100, series: {quantities: [Ue1, Ue2], every: 10}}
   fig11:
     title: Intermittency near De = 2.725
     sweeps:

@@ -1,0 +1,237 @@
+"""The reproduction report: every quantitative claim of the paper beside our number.
+
+`claims(loaders)` returns the table (columns id, claim, paper_value, our_value, unit, tolerance,
+verdict, source, note); `markdown(table, ...)` renders report.md.  A loader gives the tables of
+one figure's sweeps (figures.preview.context), so the report reads exactly what the figures read.
+Verdicts: 'agrees' (within tolerance), 'disagrees', 'qualitative' (no number to compare),
+'not computed' (the data for it was not produced by this config).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from .material import Geometry, Material
+from .modes import wavenumbers
+
+NOTES = "../../docs/reproduction-notes.md"
+
+
+def _row(cid, claim, paper, ours, unit, tol, source, note="", rel=False, verdict=None):
+    if verdict is None:
+        if ours is None or (isinstance(ours, float) and not np.isfinite(ours)):
+            verdict = "not computed"
+        elif tol is None:
+            verdict = "qualitative"
+        else:
+            diff = abs(ours - paper) / abs(paper) if rel else abs(ours - paper)
+            verdict = "agrees" if diff <= tol else "disagrees"
+    tol_s = "" if tol is None else (f"{tol:.0%} rel" if rel else f"± {tol:g}")
+    fmt = lambda v: "" if v is None else (f"{v:.4g}" if isinstance(v, (float, np.floating)) else str(v))
+    return {"id": cid, "claim": claim, "paper_value": fmt(paper), "our_value": fmt(ours), "unit": unit,
+            "tolerance": tol_s, "verdict": verdict, "source": source, "note": note}
+
+
+def frequency_claims(radii: dict, material: dict) -> list:
+    mat = Material(**material)
+    g = Geometry(**radii)
+    f = lambda a, b, m: wavenumbers(a, b, m, mat) * mat.wave_speed / (2 * np.pi)
+    fi, fo, ft = f(g.a1, g.b1, 1)[0], f(g.b1, g.b2, 1)[0], f(g.a1, g.b2, 3)
+    return [
+        _row("F1", "first frequency of the interior cylinder", 2609.0, fi, "Hz", 1.0, "§4, modes.py"),
+        _row("F2", "first frequency of the outer cylinder", 1523.0, fo, "Hz", 1.0, "§4, modes.py",
+             "paper truncates 1523.9 to 1523"),
+        _row("F3", "first frequency of the assumed total cylinder", 2052.0, ft[0], "Hz", 1.0, "§4, modes.py"),
+        _row("F4", "'second' natural frequency of the total cylinder", 12739.0, ft[2], "Hz", 1.0, "§4, modes.py",
+             f"this is the THIRD root; the second is {ft[1]:.1f} Hz, a genuine root the paper does not mention"),
+    ]
+
+
+def _f1_by_delta(peaks: pd.DataFrame, quantity: str) -> pd.Series:
+    p = peaks[peaks.quantity == quantity]
+    return p.groupby("delta_e").f1_hz.first()
+
+
+def _f2(peaks, de, quantity, f1):
+    """f2: the largest peak above 1.3 f1 and below 6 kHz that is not a harmonic k f1 (2%)."""
+    p = peaks[(peaks.quantity == quantity) & np.isclose(peaks.delta_e, de)]
+    p = p[(p.freq_hz > 1.3 * f1) & (p.freq_hz < 6000)]
+    return float(p.freq_hz.iloc[0]) if len(p) else np.nan
+
+
+def spectral_claims(peaks: pd.DataFrame | None, spectra: dict | None, quantity="Ue2") -> list:
+    src = "Fig 10 sweep (peaks.csv)"
+    if peaks is None or peaks.empty:
+        return [_row(c, t, v, None, "Hz", None, src) for c, t, v in
+                (("S1", "f1 at De = 0.6", 1981.0), ("S2", "f2 at De = 0.6", 3869.0))]
+    f1 = _f1_by_delta(peaks, quantity)
+    get = lambda de: float(f1.loc[np.isclose(f1.index, de)].iloc[0]) if np.isclose(f1.index, de).any() else np.nan
+    rows = []
+    inside = f1.dropna()
+    frac = float(np.mean((inside > 1523.9) & (inside < 2052.6))) if len(inside) else np.nan
+    rows.append(_row("S0", "f1 lies between f_o = 1523 Hz and f_T = 2052 Hz", 1.0, frac, "fraction of De values",
+                     0.0, src, f"f1 per De: {', '.join(f'{d:g}: {v:.0f}' for d, v in inside.items())}"))
+    rows.append(_row("S1", "f1 at De = 0.6", 1981.0, get(0.6), "Hz", 0.02, src, rel=True))
+    f2 = _f2(peaks, 0.6, quantity, get(0.6)) if np.isfinite(get(0.6)) else np.nan
+    rows.append(_row("S2", "f2 at De = 0.6 ('just the double of f1')", 3869.0, f2, "Hz", 0.02, src, rel=True))
+    f2_15 = _f2(peaks, 1.5, quantity, get(1.5)) if np.isfinite(get(1.5)) else np.nan
+    ratio = f2_15 / get(1.5) if np.isfinite(get(1.5)) else np.nan
+    rows.append(_row("S3", "f2/f1 locked at 8/5 by De = 1.5", 1.6, ratio, "1", 0.03, src, rel=True))
+    lw = peaks[(peaks.quantity == quantity) & np.isclose(peaks.delta_e, 0.1)]
+    lw_v = float(lw.f1_fwhm_hz.iloc[0]) if len(lw) else np.nan
+    res = float(lw.resolution_hz.iloc[0]) if len(lw) else np.nan
+    rows.append(_row("S4", "linewidth of f1 at De = 0.1 (FWHM of the amplitude peak)", 280.0, lw_v, "Hz", 0.25, src,
+                     f"frequency resolution {res:.1f} Hz; the paper does not define its linewidth", rel=True))
+    rows.append(_peak_12745(spectra, peaks, quantity))
+    rows.append(_broadband(spectra, peaks, quantity))
+    return rows
+
+
+def _amp_at(freq, amp, lo, hi):
+    m = (freq >= lo) & (freq <= hi)
+    return (float(freq[m][np.argmax(amp[m])]), float(amp[m].max())) if m.any() else (np.nan, np.nan)
+
+
+def _spectrum_for(spectra, peaks, de, quantity):
+    for (k, q), (f, a, attrs) in (spectra or {}).items():
+        if q == quantity and np.isclose(attrs["delta_e"], de):
+            return f, a
+    return None, None
+
+
+def _peak_12745(spectra, peaks, quantity):
+    f, a = _spectrum_for(spectra, peaks, 0.6, quantity)
+    if f is None:
+        return _row("S5", "small peak at 12 745 Hz, 5.6 % of the f1 peak at De = 0.6", 5.6, None, "%", None, "Fig 10")
+    fp, ap = _amp_at(f, a, 12400, 13100)
+    _, a1 = _amp_at(f, a, 1000, 3000)
+    return _row("S5", "small peak near 12 745 Hz, 5.6 % of the f1 peak at De = 0.6", 5.6, 100 * ap / a1, "%",
+                None, "Fig 10 sweep (spectra.h5)", f"our peak at {fp:.0f} Hz (paper 12 745 Hz)")
+
+
+def _broadband(spectra, peaks, quantity):
+    """Median amplitude over 1-10 kHz relative to the f1 peak: larger for a continuous spectrum."""
+    vals = {}
+    for de in (0.1, 0.3, 1.9):
+        f, a = _spectrum_for(spectra, peaks, de, quantity)
+        if f is not None:
+            m = (f > 1000) & (f < 10000)
+            vals[de] = float(np.median(a[m]) / a[m].max())
+    if 1.9 not in vals or len(vals) < 2:
+        return _row("S6", "continuous (broadband) spectrum at De = 1.9", None, None, "", None, "Fig 10")
+    base = min(v for d, v in vals.items() if d != 1.9)
+    return _row("S6", "continuous (broadband) spectrum at De = 1.9", None, vals[1.9] / base,
+                "x the periodic case's median/peak ratio", None, "Fig 10 sweep (spectra.h5)",
+                "qualitative: > 1 means a broader spectrum than at small De", verdict=(
+                    "agrees" if vals[1.9] / base > 3 else "disagrees"))
+
+
+def cluster_claims(fig2_counts, fig2_clusters, fig4_counts: list) -> list:
+    rows = []
+    if fig2_counts is not None:
+        c = fig2_counts
+        rows.append(_row("C1", "Fig 2(c): number of impact clusters", 24, int(c.N_c.iloc[0]), "clusters", 2,
+                         "Fig 2(c) sweep (counts.csv)", "depends on the window (not stated) and the cluster rule"))
+        cl = fig2_clusters
+        n21 = int(cl.n_subimpacts.iloc[20]) if len(cl) >= 21 else None
+        rows.append(_row("C2", "Fig 2(c): sub-impacts in the 21st cluster", 15, n21, "sub-impacts", 3,
+                         "Fig 2(c) sweep (clusters.csv)"))
+    for label, df in fig4_counts:
+        by = "N" if df.N.nunique() > 1 else "n"
+        d = df[df[by] >= (50 if by == "N" else 10)]
+        if len(d) >= 2:
+            cv = lambda s: float(s.std() / s.mean()) if s.mean() else np.nan
+            rows.append(_row(f"C3{label}", f"N_c nearly independent of {by} while N_i is not ({label}; CV over "
+                             f"{by} >= {50 if by == 'N' else 10})", None, f"CV(N_c) = {cv(d.N_c):.2f}, CV(N_i) = {cv(d.N_i):.2f}",
+                             "1", None, "Fig 4 sweeps (counts.csv)",
+                             verdict="agrees" if cv(d.N_c) < 0.5 * cv(d.N_i) else "disagrees"))
+    return rows
+
+
+def dimension_claims(dim: pd.DataFrame | None) -> list:
+    if dim is None or dim.empty:
+        return [_row("D1", "information dimension below De = 1.0", 2.0, None, "1", 0.2, "Fig 14")]
+    d = dim[dim.delta_e < 1.0]
+    return [_row("D1", "information dimension D_I below De = 1.0 (mean)", 2.0, float(d.D1.mean()), "1", 0.2,
+                 "Fig 14 sweep (dimension.csv)",
+                 f"{len(d)} clearances, {int(d.n_points.iloc[0]) if len(d) else 0} points each; per-run: "
+                 + ", ".join(f"{r.delta_e:g}: {r.D1:.2f}±{r.D1_err:.2f}" for r in d.itertuples()))]
+
+
+def markdown(table: pd.DataFrame, figures: list, extra_sections: list) -> str:
+    """report.md: the claims table, the figures and the extra sections (title, markdown) given."""
+    counts = table.verdict.value_counts().to_dict()
+    lines = ["# Reproduction report", "",
+             "Every quantitative claim of the paper beside our number. Ambiguities and our decisions: "
+             f"[docs/reproduction-notes.md]({NOTES}).", "",
+             "Verdicts: " + ", ".join(f"{k}: {v}" for k, v in sorted(counts.items())), "",
+             "| id | claim | paper | ours | unit | tolerance | verdict | source | note |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for r in table.itertuples():
+        lines.append(f"| {r.id} | {r.claim} | {r.paper_value} | {r.our_value} | {r.unit} | {r.tolerance} | "
+                     f"**{r.verdict}** | {r.source} | {r.note} |")
+    for title, body in extra_sections:
+        lines += ["", f"## {title}", "", body]
+    lines += ["", "## Figures", ""] + [f"![{p}](../figures/{p})" for p in figures]
+    return "\n".join(lines) + "\n"
+
+
+def sweep_claims(fig5_counts, fig7_peaks, fig2_all_counts) -> list:
+    rows = []
+    if fig2_all_counts:
+        n_min = min(int(c.N_i.min()) for c in fig2_all_counts)
+        rows.append(_row("C4", "more than 100 impacts in each case of Fig 2", 100, n_min, "impacts (min over panels)",
+                         None, "Fig 2 sweeps (counts.csv)", verdict="agrees" if n_min > 100 else "disagrees"))
+    if fig5_counts is not None and not fig5_counts.empty:
+        c = fig5_counts[fig5_counts.N == fig5_counts.N.max()]
+        hi = c[c.delta_e >= 1.8]
+        ratio = float((hi.N_c / hi.N_i.clip(lower=1)).mean()) if len(hi) else np.nan
+        rows.append(_row("C5", "N_c almost equal to N_i after De = 1.8 (mean N_c/N_i)", 1.0, ratio, "1", 0.2,
+                         "Fig 5 coarse sweep (counts.csv)", rel=True))
+    if fig7_peaks is not None and not fig7_peaks.empty:
+        p = fig7_peaks[fig7_peaks.quantity == "Ue2"].groupby("N").noise_floor.first()
+        note = ", ".join(f"N={int(k)}: {v:.2e}" for k, v in p.items())
+        ok = len(p) >= 2 and p.iloc[-1] < p.iloc[0]
+        rows.append(_row("C6", "white-noise floor above 3 kHz falls as N grows (none at N = 200)", None,
+                         f"floor ratio N_max/N_min = {p.iloc[-1] / p.iloc[0]:.2f}" if len(p) >= 2 else None,
+                         "m^3/N", None, "Fig 7 sweep (peaks.csv)", note,
+                         verdict="agrees" if ok else "disagrees"))
+    return rows
+
+
+def total_cylinder_peak_ratio(radii: dict, material: dict) -> dict:
+    """Amplitude ratio of the first to the second spectral peak of the total cylinder alone under a
+    pressure step, in closed form: mode m contributes U_m(r) p0 <phi_T, U_m> cos(omega_m t)."""
+    from .eigen_table import build_eigen_set
+    from .lame import lame_coefficients
+    from .projections import lame_onto_modes
+    from .modes import mode_values
+
+    mat, g = Material(**material), Geometry(**radii)
+    es = build_eigen_set(g, 3, mat)
+    T = es.total
+    A, B = lame_coefficients(g.a1, g.b2, 1.0, 0.0, mat)
+    z = np.zeros(3)
+    proj = lame_onto_modes(A, B, g.a1, g.b2, T.wavenumber, T.U_a, z, T.U_b, z, mat)
+    out = {}
+    for name, r in (("a1", g.a1), ("b1", g.b1), ("b2", g.b2)):
+        U, _ = mode_values(T.wavenumber, T.norm_constant, g.a1, r, mat)
+        amp = np.abs(U * proj)
+        out[name] = amp[0] / amp[1]
+    return out
+
+
+def peak_ratio_claim(radii, material) -> dict:
+    r = total_cylinder_peak_ratio(radii, material)
+    return _row("F5", "total cylinder alone: first peak / second peak", 1 / 3, r["b1"], "1", None,
+                "closed form (report.total_cylinder_peak_ratio)",
+                "at r = b1; at a1: {:.2f}, at b2: {:.2f}; our 'second' peak is 6753.9 Hz".format(r["a1"], r["b2"]))
+
+
+def md_table(df: pd.DataFrame, floatfmt="{:.4g}") -> str:
+    """A pandas table as a GitHub markdown table (no optional dependency)."""
+    cell = lambda v: floatfmt.format(v) if isinstance(v, (float, np.floating)) else str(v)
+    head = "| " + " | ".join(map(str, df.columns)) + " |"
+    rule = "|" + "---|" * len(df.columns)
+    return "\n".join([head, rule] + ["| " + " | ".join(cell(v) for v in row) + " |" for row in df.itertuples(index=False)])

@@ -1,0 +1,58 @@
+"""Snakemake script of rule report: claims.csv and report.md from the figures' stage outputs."""
+from pathlib import Path
+
+import pandas as pd
+
+from cylimpact import report
+from cylimpact.atomic_io import write_csv, write_text
+from cylimpact.config import validate_config
+from cylimpact.figures.preview import context
+
+sm = snakemake  # noqa: F821
+cfg = validate_config(dict(sm.params.config))
+
+
+def tables(fig, name):
+    if fig not in cfg["figures"]:
+        return []
+    ctx = context(cfg, fig)
+    out = []
+    for sid in ctx.order:
+        p = Path(f"results/analysis/{sid}/{name}.csv")
+        if p.exists():
+            out.append((ctx.label(sid) or sid, pd.read_csv(p), ctx, sid))
+    return out
+
+
+def first(fig, name, label=None):
+    for lab, df, _, _ in tables(fig, name):
+        if label is None or lab == label:
+            return df
+    return None
+
+
+with open(sm.log[0], "w") as log:
+    main = cfg["geometries"]["main"]
+    rows = report.frequency_claims(main, cfg["material"]) + [report.peak_ratio_claim(main, cfg["material"])]
+    f10 = tables("fig10", "peaks")
+    spectra = f10[0][2].spectra(f10[0][3]) if f10 else None
+    rows += report.spectral_claims(f10[0][1] if f10 else None, spectra)
+    rows += report.cluster_claims(first("fig02", "counts", "c"), first("fig02", "clusters", "c"),
+                                  [(lab, df) for lab, df, _, _ in tables("fig04", "counts")])
+    rows += report.sweep_claims(first("fig05", "counts", "coarse"), first("fig07", "peaks"),
+                                [df for _, df, _, _ in tables("fig02", "counts")])
+    rows += report.dimension_claims(first("fig14", "dimension"))
+    table = pd.DataFrame(rows)
+    write_csv(table[["id", "claim", "paper_value", "our_value", "unit", "tolerance", "verdict"]], sm.output.csv)
+    extra = []
+    for title, path in (("Speed against error", "results/benchmarks/speed_vs_error.csv"),
+                        ("Solver speed", "results/benchmarks/solver.csv"),
+                        ("Energy audit scaling", "results/benchmarks/energy_scaling.csv"),
+                        ("Hard cases", "results/benchmarks/hard_cases.csv")):
+        if Path(path).exists():
+            extra.append((title, report.md_table(pd.read_csv(path))))
+        else:
+            extra.append((title, f"`{path}` not generated in this run (`snakemake benchmarks`)."))
+    figs = [Path(p).name for p in sm.input.figures if p.endswith(".png")]
+    write_text(report.markdown(table, figs, extra), sm.output.md)
+    print(table.to_string(), file=log)

@@ -1,0 +1,111 @@
+"""Fig. 7: amplitude spectra of Ue2 (or Ue1) for several N at the chaotic clearance, and their noise level.
+
+The paper's caption says Delta_e = 0.1 but its text discusses Fig 7 at the chaotic
+Delta_e = 1.9; the config follows the text (the value is read from the sweep and
+printed on the figure together with that note).
+
+Left: one panel per N (sorted), Hann-windowed single-sided amplitude spectra after
+the transient cut (results/analysis/<sweep>/spectra.h5), log amplitude, 0 < f <= f_max
+(or the Nyquist frequency if lower), the reference frequencies f_T, f_o, f_i dotted.
+The dashed red segment is the white-noise level: the median amplitude over
+noise_band_hz (default 3 kHz .. f_max; for white noise the median of the Rayleigh
+distributed |X_k| is flat in f).  Right: that level against N, for the lower and
+the upper half of the band; a white floor gives equal values in both halves, a
+falling spectrum a lower value in the upper half.  The paper's criterion: white
+noise above ~3000 Hz for N = 50 and 100, none for N = 200.
+
+Options (``figures.fig07.options``):
+  quantity: Ue2 | Ue1 | P2e    (default Ue2)
+  f_max_hz: 20000              (upper end of the plotted band)
+  noise_band_hz: [3000, f_max] (band of the noise level)
+"""
+
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.ticker import FuncFormatter, LogLocator
+
+from .analysis_helpers import band_median, display_band, log_limits, mark_base_freqs
+from .style import UNITS, caption
+
+AMP_UNIT = {"Ue1": "m$^3$/N", "Ue2": "m$^3$/N", "P2e": "–"}
+QNAME = {"Ue1": "$U_{e1}$", "Ue2": "$U_{e2}$", "P2e": "$P_{2e}$"}
+
+
+def draw(ctx):
+    opt = ctx.entry.get("options") or {}
+    q = opt.get("quantity", "Ue2")
+    f_max = float(opt.get("f_max_hz", 20000.0))
+    sid = ctx.order[0]
+    spec = ctx.sweeps[sid]
+    sp = ctx.spectra(sid)
+    pk = ctx.table(sid, "peaks")
+    runs = sorted({k for (k, qq) in sp if qq == q}, key=lambda k: (int(sp[(k, q)][2]["N"]), k))
+    if not runs:
+        raise ValueError(f"fig07: no {q} spectra in sweep {sid}")
+    n = len(runs)
+    fig = plt.figure(figsize=(10, 1.2 + 2.0 * n))
+    gs = fig.add_gridspec(n, 2, width_ratios=[3.2, 1], hspace=0.12, wspace=0.28)
+    data, levels = [], []
+    for k in runs:
+        f, a, attrs = sp[(k, q)]
+        fd, ad, f_top = display_band(f, a, f_max)
+        lo, hi = opt.get("noise_band_hz", [3000.0, f_top])
+        hi = min(float(hi), f_top)
+        mid = 0.5 * (lo + hi)
+        levels.append((int(attrs["N"]), band_median(f, a, lo, hi), band_median(f, a, lo, mid),
+                       band_median(f, a, mid, hi)))
+        data.append((k, attrs, fd, ad, f_top, lo, hi))
+    ylim = log_limits([d[3] for d in data], top_factor=4.0)
+    axes = []
+    for i, (k, attrs, fd, ad, f_top, lo, hi) in enumerate(data):
+        ax = fig.add_subplot(gs[i, 0], sharex=axes[0] if axes else None)
+        axes.append(ax)
+        ax.semilogy(fd, ad, lw=0.6, color="tab:blue")
+        N, level = levels[i][0], levels[i][1]
+        ax.hlines(level, lo, hi, colors="red", linestyles="--", lw=1.0,
+                  label=f"median {lo / 1e3:g}–{hi / 1e3:g} kHz = {level:.2e} {AMP_UNIT[q]}")
+        rows = pk[(pk.run == k) & (pk.quantity == q)]
+        if len(rows) and np.isfinite(rows.f1_hz.iloc[0]):
+            f1 = float(rows.f1_hz.iloc[0])
+            a1 = float(rows.loc[(rows.freq_hz - f1).abs().idxmin(), "amplitude"])
+            ax.plot(f1, a1, "v", ms=4, color="k", label=f"$f_1$ = {f1:.0f} Hz, peak/noise = {a1 / level:.0f}")
+        mark_base_freqs(ax, text=(i == 0))
+        ax.set_ylim(*ylim)
+        ax.set_xlim(0, f_top)
+        ax.set_ylabel(f"|{QNAME[q]}| ({AMP_UNIT[q]})")
+        ax.legend(loc="upper right", bbox_to_anchor=(1.0, 0.86) if i == 0 else (1.0, 1.0), fontsize=7,
+                  title=f"({'abcdefgh'[i]}) N = {N}", title_fontsize=8, alignment="left")
+        if i < n - 1:
+            ax.tick_params(labelbottom=False)
+    axes[-1].set_xlabel(UNITS["f"])
+    # noise level against N
+    axn = fig.add_subplot(gs[:, 1])
+    lv = np.array(levels, float)
+    lo, hi = data[0][5], data[0][6]
+    mid = 0.5 * (lo + hi)
+    axn.semilogy(lv[:, 0], lv[:, 2], "o-", ms=4, label=f"{lo / 1e3:g}–{mid / 1e3:g} kHz")
+    axn.semilogy(lv[:, 0], lv[:, 3], "s--", ms=4, label=f"{mid / 1e3:g}–{hi / 1e3:g} kHz")
+    axn.set_xscale("log")
+    axn.set_xticks(lv[:, 0])
+    axn.set_xticklabels([f"{int(v)}" for v in lv[:, 0]])
+    axn.minorticks_off()
+    axn.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+    axn.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:.0e}"))
+    good = lv[:, 2:][np.isfinite(lv[:, 2:]) & (lv[:, 2:] > 0)]
+    if good.size:
+        axn.set_ylim(good.min() / 1.6, good.max() * 1.6)
+    axn.set_xlabel("modes per cylinder N")
+    axn.set_ylabel(f"median |{QNAME[q]}| in band ({AMP_UNIT[q]})")
+    axn.set_title(f"({'abcdefgh'[n]}) noise level against N\n(equal halves = white floor)")
+    axn.legend(loc="best")
+    de = ", ".join(f"{d:g}" for d in spec["delta_e"])
+    t_cut = ctx.analysis.get("transient_ms", "?")
+    fig.suptitle(f"Fig. 7 — spectra of {QNAME[q]} for N = {', '.join(str(l[0]) for l in levels)} at the chaotic "
+                 f"$\\Delta_e$ = {de} m$^3$/N (paper's caption says 0.1, its text 1.9: we follow the text)\n"
+                 + caption(spec, f"Δe={de} m³/N, Hann window, t = {t_cut}–{spec['t_end_ms']} ms, "
+                                 f"resolution {data[0][2][1] - data[0][2][0]:.3g} Hz"),
+                 fontsize=8)
+    fig.subplots_adjust(left=0.08, right=0.98, bottom=0.06 if n > 3 else 0.09, top=0.88 if n > 2 else 0.8)
+    return fig

@@ -1,0 +1,206 @@
+"""Figures 5, 7, 10, 12, 13, 14 drawn from tiny synthetic contexts (no results/ needed)."""
+
+from __future__ import annotations
+
+import json
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+import pytest  # noqa: E402
+
+from cylimpact.figures import fig05, fig07, fig10, fig12, fig13, fig14  # noqa: E402
+from cylimpact.figures.analysis_helpers import display_band, f1_f2, peak_names, view_angles  # noqa: E402
+from cylimpact.figures.style import FigureContext  # noqa: E402
+from cylimpact.spectra import amplitude_spectrum, find_spectral_peaks  # noqa: E402
+
+RADII = {"a1": 0.2, "b1": 0.4, "b2": 0.6}
+
+
+def spec(**kw):
+    base = {"geometry": "main", "radii": RADII, "alpha": 0.0, "delta_e": [0.5], "N": [40], "n": [100],
+            "detection": "refined", "t_end_ms": 10, "series": None}
+    base.update(kw)
+    return base
+
+
+def make_ctx(monkeypatch, name, sweeps, labels=None, options=None, tables=None, spectra=None, runs=None,
+             curves=None):
+    order = list(sweeps)
+    entry = {"sweeps": [{"label": (labels or {}).get(s, "")} for s in order]}
+    if options:
+        entry["options"] = options
+    ctx = FigureContext(name, entry, sweeps, order, [], {"embedding_tau_ms": 0.0864, "transient_ms": 2.0})
+    monkeypatch.setattr(ctx, "table", lambda sid, tab: tables[(sid, tab)].copy())
+    monkeypatch.setattr(ctx, "spectra", lambda sid: spectra[sid])
+    monkeypatch.setattr(ctx, "runs", lambda sid, series=True: runs[sid])
+    monkeypatch.setattr(ctx, "curves", lambda sid: curves[sid])
+    return ctx
+
+
+def counts(delta_es, Ns, status_bad=()):
+    rows = []
+    for N in Ns:
+        for de in delta_es:
+            rows.append({"run": len(rows), "delta_e": de, "N": N, "n": 100, "detection": "refined",
+                         "N_i": int(50 + 40 * np.sin(7 * de) + N), "N_c": int(20 + 5 * de),
+                         "status": "chatter" if de in status_bad else "complete"})
+    return pd.DataFrame(rows)
+
+
+def labels_of(fig):
+    return [t for ax in fig.axes for t in (ax.get_xlabel(), ax.get_ylabel()) if t]
+
+
+def has_data(ax):
+    return any(len(ln.get_xdata()) > 1 for ln in ax.get_lines()) or bool(ax.collections)
+
+
+# ----------------------------------------------------------------------------------------------- fig05
+
+def test_fig05(monkeypatch):
+    sw = {"c": spec(delta_e=[0.0, 1.0, 2.0, 3.0], N=[10, 40]), "z1": spec(delta_e=[0.6, 0.605, 0.61]),
+          "z2": spec(delta_e=[1.9, 1.905, 1.91])}
+    tables = {("c", "counts"): counts([0.0, 1.0, 2.0, 3.0], [10, 40], status_bad=(2.0,)),
+              ("z1", "counts"): counts([0.6, 0.605, 0.61], [40]), ("z2", "counts"): counts([1.9, 1.905, 1.91], [40])}
+    ctx = make_ctx(monkeypatch, "fig05", sw, labels={"c": "coarse", "z1": "zoom1", "z2": "zoom2"}, tables=tables)
+    fig = fig05.draw(ctx)
+    assert len(fig.axes) == 4
+    assert all("(m$^3$/N)" in ax.get_xlabel() for ax in fig.axes)
+    assert all(has_data(ax) for ax in fig.axes)
+    ax_i = fig.axes[0]
+    assert len(ax_i.get_lines()[0].get_xdata()) == 4                 # N = 10 line, 4 clearances
+    assert "status ≠ complete" in [t.get_text() for t in ax_i.get_legend().get_texts()]
+    assert "Fig. 5" in fig._suptitle.get_text() and "$a_1$=0.2 m" in fig._suptitle.get_text()
+    plt.close(fig)
+
+
+# --------------------------------------------------------------------------------------- fig07 / fig10
+
+def synthetic_spectrum(f1, f2=None, noise=1e-3, seed=0, t_s=0.05, dt=8e-6):
+    rng = np.random.default_rng(seed)
+    t = np.arange(int(t_s / dt)) * dt
+    x = np.cos(2 * np.pi * f1 * t) + 0.05 * np.cos(2 * np.pi * 12738.6 * t) + noise * rng.standard_normal(t.size)
+    if f2:
+        x += 0.3 * np.cos(2 * np.pi * f2 * t) + 0.1 * np.cos(2 * np.pi * (f2 - f1) * t)
+    f, a = amplitude_spectrum(x, dt)
+    pk = find_spectral_peaks(f, a, rel_height=1e-3, max_peaks=12)
+    return f, a, pk
+
+
+def spectra_ctx(monkeypatch, name, by, values, quantities=("Ue1", "Ue2")):
+    sp, rows = {}, []
+    for k, v in enumerate(values):
+        N, de = (v, 1.9) if by == "N" else (40, v)
+        f2 = None if by == "N" or de < 0.5 else 1.6 * 1900 + 100 * (1.5 - de)
+        f, a, pk = synthetic_spectrum(1900.0, f2, noise=1e-3 * (3 if N < 40 else 1), seed=k)
+        band = pk[(pk.freq_hz > 1000) & (pk.freq_hz < 3000)]
+        for q in quantities:
+            sp[(k, q)] = (f, a, {"delta_e": de, "N": N, "n": 100, "detection": "refined"})
+            for _, p in pk.iterrows():
+                rows.append({"run": k, "delta_e": de, "N": N, "n": 100, "detection": "refined", "quantity": q,
+                             "freq_hz": p.freq_hz, "amplitude": p.amplitude, "f1_hz": band.freq_hz.iloc[0],
+                             "f1_fwhm_hz": 40.0, "resolution_hz": f[1] - f[0], "noise_floor": 1e-4})
+    sw = {"s": spec(delta_e=[1.9] if by == "N" else list(values), N=list(values) if by == "N" else [40])}
+    return make_ctx(monkeypatch, name, sw, tables={("s", "peaks"): pd.DataFrame(rows)}, spectra={"s": sp})
+
+
+def test_fig07(monkeypatch):
+    ctx = spectra_ctx(monkeypatch, "fig07", "N", [10, 20, 40], quantities=("Ue1", "Ue2", "P2e"))
+    fig = fig07.draw(ctx)
+    assert len(fig.axes) == 4                                          # 3 spectra + noise level vs N
+    spec_axes = fig.axes[:3]
+    assert all(ax.get_yscale() == "log" for ax in fig.axes)
+    assert spec_axes[-1].get_xlabel() == "f (Hz)"
+    assert all("(m$^3$/N)" in ax.get_ylabel() for ax in spec_axes)
+    assert spec_axes[0].get_xlim()[1] == pytest.approx(20000.0)
+    assert all(has_data(ax) for ax in fig.axes)
+    assert "caption says 0.1" in fig._suptitle.get_text()
+    # white-noise level drawn: a red dashed segment per panel starting at 3 kHz
+    segs = [c for c in spec_axes[0].collections if c.get_segments()]
+    assert segs and segs[0].get_segments()[0][0][0] == pytest.approx(3000.0)
+    plt.close(fig)
+
+
+def test_fig10_labels_f1_f2(monkeypatch):
+    ctx = spectra_ctx(monkeypatch, "fig10", "delta_e", [0.3, 1.0, 1.9])
+    fig = fig10.draw(ctx)
+    assert len(fig.axes) == 3
+    assert all(ax.get_yscale() == "log" and has_data(ax) for ax in fig.axes)
+    assert fig.axes[-1].get_xlabel() == "f (Hz)" and "(m$^3$/N)" in fig.axes[0].get_ylabel()
+    texts = [t.get_text() for t in fig.axes[1].texts]
+    assert "$f_1$" in texts and "$f_2$" in texts and "$f_2$−$f_1$" in texts
+    assert any("no independent $f_2$" in t for t in (t.get_text() for t in fig.axes[0].texts))
+    plt.close(fig)
+
+
+def test_f1_f2_rule_and_names():
+    pk = pd.DataFrame({"freq_hz": [1981.0, 3869.0, 3962.0, 1888.0, 12745.0],
+                       "amplitude": [1.0, 0.2, 0.3, 0.1, 0.06], "f1_hz": 1981.0})
+    f1, f2 = f1_f2(pk, tol_hz=30.0)
+    assert (f1, f2) == (1981.0, 3869.0)                                # 3962 = 2 f1 is a harmonic, not f2
+    names = peak_names(pk.freq_hz.to_numpy(), f1, f2, 30.0)
+    assert names[:4] == ["$f_1$", "$f_2$", "2$f_1$", "$f_2$−$f_1$"] and "total mode 3" in names[4]
+    f, a, ftop = display_band(np.linspace(0, 5e4, 400001), np.ones(400001))
+    assert ftop == 20000.0 and f.size <= 20000 and f[0] > 0
+    assert view_angles([0, 0, 1])[0] == pytest.approx(90.0)
+
+
+# -------------------------------------------------------------------------------------- fig12 / fig13
+
+def embed_ctx(monkeypatch, name):
+    dt = 9.6e-6
+    t = 5e-3 + np.arange(6000) * dt
+    runs = []
+    for de in (0.3, 1.0, 1.9):
+        x = np.cos(2 * np.pi * 2000 * t) + 0.05 * np.cos(2 * np.pi * 12745 * t)
+        if de == 1.9:
+            x[4000:] = np.nan                                         # stopped by the chatter guard
+        runs.append({"params": {"delta_e": de, "N": 40, "n": 100, "detection": "refined",
+                                "status": "chatter" if de == 1.9 else "complete"},
+                     "events": {}, "series": {"t": t, "Ue2": x}})
+    sw = {"s": spec(delta_e=[0.3, 1.0, 1.9], t_end_ms=62, series={"quantities": ["Ue2"], "t0_ms": 5, "every": 12})}
+    return make_ctx(monkeypatch, name, sw, options={"show_delta_e": [0.3, 1.0, 1.9], "max_points": 3000},
+                    runs={"s": runs})
+
+
+@pytest.mark.parametrize("mod", [fig12, fig13])
+def test_fig12_fig13(monkeypatch, mod):
+    fig = mod.draw(embed_ctx(monkeypatch, mod.__name__.rsplit(".", 1)[1]))
+    axes3d = [ax for ax in fig.axes if ax.name == "3d"]
+    assert len(axes3d) == 3
+    for ax in axes3d:
+        assert "(m$^3$/N)" in ax.get_xlabel() and "(m$^3$/N)" in ax.get_zlabel()
+        n = sum(len(ln.get_data_3d()[0]) for ln in ax.get_lines())
+        assert 0 < n <= 3000 + 8                                      # max_points (+ chunk overlaps)
+    assert "chatter" in axes3d[2].get_title()
+    assert "0.0864 ms" in fig._suptitle.get_text()
+    if mod is fig13:
+        assert axes3d[0].elev != pytest.approx(25.0) or axes3d[0].azim != pytest.approx(-60.0)
+    plt.close(fig)
+
+
+# ----------------------------------------------------------------------------------------------- fig14
+
+def test_fig14(monkeypatch):
+    des = [0.3, 1.0, 1.9]
+    dim = pd.DataFrame({"run": range(3), "delta_e": des, "N": 40, "n": 100, "detection": "refined",
+                        "n_points": 20000, "lag_samples": 9, "tau_s": 8.64e-5, "D1": [2.0, 2.2, 2.4],
+                        "D1_err": [0.1, 0.2, 0.3], "D2_nolds": [1.9, 2.0, 2.6], "D1_ge_D2": [True, True, False],
+                        "status": ["complete", "complete", "chatter"]})
+    x = np.linspace(0.5, 5, 20)
+    curves = {k: {"attrs": {"delta_e": de, "D1": 2.0, "D1_err": 0.1, "region": json.dumps([4, 15])},
+                  "log_inv_eps": x, "info": 2 * x, "local_slope": np.full(19, 2.0)} for k, de in enumerate(des)}
+    sw = {"s": spec(delta_e=des, t_end_ms=200, series={"quantities": ["Ue2"], "t0_ms": 5, "every": 12})}
+    fig = fig14.draw(make_ctx(monkeypatch, "fig14", sw, tables={("s", "dimension"): dim}, curves={"s": curves}))
+    assert len(fig.axes) == 2
+    ax = fig.axes[0]
+    assert "(m$^3$/N)" in ax.get_xlabel() and has_data(ax)
+    legend = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert any("paper" in t for t in legend) and any("status ≠ complete" in t for t in legend)
+    assert any("inconsistent" in t for t in legend)
+    assert len(fig.axes[1].get_lines()) >= 6
+    plt.close(fig)

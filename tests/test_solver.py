@@ -187,14 +187,13 @@ def test_delta_zero_follows_total_cylinder():
     assert 119e-6 < fc.separation_times[0] < 121e-6   # (b1 - a1)/C + 2 (b2 - b1)/C = 120 us
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "solver defect: at Delta_e = 0 the interface is stress-free until the wave arrives at "
-    "t = (b1-a1)/C = 40 us, but the truncated modal P2e rings around 0 (min -0.02 at N = 100) "
-    "and the refined detector records a separation at 0.40 us (N = 100; 0.20 us at N = 200), "
-    "followed by ~18 sub-microsecond-gap events before 115 us; the FE separates first at 120 us"))
 def test_delta_zero_no_separation_before_wave_arrival():
-    res = run(100, 0.0, 2e-4, quantities=())
-    assert res.events["time"][0] > (B1 - A1) / C
+    """Causality: the continuum interface is stress-free until the wave front arrives at
+    (b1 - a1)/C = 40 us; the truncated P2e rings around 0 before that (min -0.02 at N = 100),
+    which once gave a spurious separation at 0.4 us. Now no event may precede the arrival."""
+    for N in (100, 200):
+        res = run(N, 0.0, 2e-4, quantities=())
+        assert res.events["time"][0] > (B1 - A1) / C
 
 
 # ----------------------------------------------------------------------------- energy
@@ -377,10 +376,6 @@ def test_paper_events_lie_on_grid():
     assert np.all(res.events["kind"][1:] != res.events["kind"][:-1])
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "solver bug: in 'paper' mode the series sample at the grid point of every event is left "
-    "NaN (advance returns before sampling and run_loop restarts at ilast + 1 because "
-    "te == ilast*dt); Delta_e = 0.5, N = 50, 2 ms: 28 NaN samples for 28 events"))
 def test_paper_series_has_no_nan():
     res = run(50, 0.5, 2e-3, detection="paper", quantities=("Ue1",))
     assert np.all(np.isfinite(res.series["Ue1"]))

@@ -31,29 +31,25 @@ def _structure(ev):
         assert np.all(np.diff(ev["time"]) > 0)
 
 
-def test_tiny_clearance_first_impact_is_the_truncation_precursor():
-    """Delta_e = 1e-9.  Physically nothing reaches b1 before (b1 - a1)/C = 40 us, but the
-    truncated modal sum starts at Ue1(0) = 2.4e-5 (N = 50; 6e-6 at N = 100, the Gibbs error
-    of 'rest' in N modes) and rings with amplitude ~1e-3 before the wave arrives.  So the gap
-    starts negative (disarmed search), turns positive, and the first impact is the first
-    upward crossing of Ue1 = 1e-9 after that: measured 1.21 us (N = 50) and 0.60 us
-    (N = 100), scaling ~1/N.  Checked against the root of the numpy closed form (1e-12 s)."""
-    de = 1e-9
+def test_tiny_clearance_first_impact_follows_the_wave_arrival():
+    """Delta_e = 1e-9.  Physically nothing reaches b1 before t_a = (b1 - a1)/C = 40 us, and then
+    Ue1 rises at once, so the first impact is at t_a + O(dt).  The truncated modal sum starts at
+    Ue1(0) = 2.4e-5 (N = 50; 6e-6 at N = 100, the Gibbs error of 'rest' in N modes) > Delta_e and
+    rings before t_a; the solver searches no event before t_a (causality, reproduction notes A20).
+    At t_a the gap is already <= 0 by that ringing, so the search starts disarmed and the impact is
+    forced after the arming guard (4 periods of the top mode) unless the gap opens first: it must
+    come within a few microseconds after t_a, and the closed form must show a closed gap there."""
+    de, t_a = 1e-9, (B1 - A1) / C
     for N in (50, 100):
         ref = SingleCylinder(eigen(N).inner, A1, B1)
         assert ref.ue(B1, [0.0])[0] > de                      # the gap is already closed at t = 0
         res = run(N, de, 2e-4, quantities=("Ue1", "Ue2", "P2e"))
         _finite(res)
         _structure(res.events)
-        tg = np.linspace(0.0, 40e-6, 400001)
-        g = de - ref.ue(B1, tg)
-        i_open = np.argmax(g > 0)                              # gap turns positive
-        i_close = i_open + np.argmax(g[i_open:] <= 0)           # and closes again
-        t_ref = brentq(lambda t: de - ref.ue(B1, [t])[0], tg[i_close - 1], tg[i_close], xtol=1e-18)
         t1 = res.events["time"][0]
-        assert t1 == pytest.approx(t_ref, abs=1e-12)
-        assert t1 < 0.1 * (B1 - A1) / C
-        assert res.events["arm_delay"][0] > 0                 # armed only once the gap opened
+        assert t_a <= t1 <= t_a + 10e-6, t1
+        assert ref.ue(B1, [t1])[0] >= de                      # the independent closed form agrees: closed
+
 
 
 def _first_peak(ref, t_end):

@@ -71,10 +71,12 @@ def run_loop(Ms, N, omega, part, W, X0, X1, a1u, cr, ci, dyr, dyi, ws_r, ws_i, a
              wre, wim, x0s, x1s, out, s_i0, s_every,
              PIT, POT, PITt, POTt, vecs,
              p0, alpha, delta, kp, kd, a1, b1, rho, dt, i_end, paper, closing, tol, hmin,
-             p_hi, p_lo, max_rate, s, wr, wi,
+             p_hi, p_lo, max_rate, i_quiet, s, wr, wi,
              ev_t, ev_kind, ev_u1, ev_u2, ev_peak, ev_eb, ev_ea, ev_arm, ev_forced):
     """Run from t = 0 (state s, amplitudes wr + i wi) to i_end dt; fill the event arrays.
 
+    No event is searched before grid index i_quiet (the arrival of the load's wave front at the
+    interface: the continuum interface is at rest until then, only truncation ringing moves it).
     Returns (n_events, status, t_stop): status 0 complete, 1 chatter (more than max_rate events
     within 1 ms), 2 event capacity exhausted.
     """
@@ -98,10 +100,13 @@ def run_loop(Ms, N, omega, part, W, X0, X1, a1u, cr, ci, dyr, dyi, ws_r, ws_i, a
         k2 += abs(f1) * alpha * alpha * p_hi
         can = sgn < 0 or X0[s, 0] + min(f1 * p_hi, f1 * p_lo) - reach <= 0.0
         i_lim = i_end if sgn > 0 else min(i_end, i_next + guard_steps[s])
+        pap = paper
+        if i_next <= i_quiet:
+            sgn, can, pap, i_lim = 1.0, False, False, min(i_end, i_quiet)
         wrv, wiv = wr[:M], wi[:M]
         code, te, ilast, pk, sgn_out, t_arm = advance(
             wrv, wiv, om, cr[s, :M], ci[s, :M], dyr[s, :, :M], dyi[s, :, :M], ws_r[:, :M], ws_i[:, :M],
-            a[s, :M], b[s, :M], X0[s, 0], f1, alpha, dt, t, i_next, i_lim, paper, closing, sgn, k2, can,
+            a[s, :M], b[s, :M], X0[s, 0], f1, alpha, dt, t, i_next, i_lim, pap, closing, sgn, k2, can,
             tol, hmin, wre[s, :, :M], wim[s, :, :M], x0s[s], x1s[s], out, s_i0, s_every)
         peak = max(peak, pk)
         forced = 0

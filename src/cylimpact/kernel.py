@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+
 RESYNC = 1024          # steps between exact re-evaluations of the rotation recurrence
 EVENT_NONE, EVENT_FOUND, EVENT_ARMED = 0, 1, 2
 
@@ -205,6 +206,8 @@ def advance(wr, wi, omega, cr, ci, dyr, dyi, ws_r, ws_i, a, b, f0, f1, alpha, dt
         di = sgn * (f1 * alpha * p + d)
         if paper:
             if fi <= 0.0 and (not closing or di < 0.0):
+                if i >= s_i0 and (i - s_i0) % s_every == 0 and (i - s_i0) // s_every < n_out:
+                    _sample(wr, wi, wre, wim, x0, x1, p, out, (i - s_i0) // s_every)  # pre-event state
                 return EVENT_FOUND, t, i, peak, sgn, t_armed
         elif can_event and (i == i0 or fi <= 0.0 or not _excluded(fp, dp, fi, di, t - tp, k2)):
             bl_r = wr * cr + wi * ci      # amplitudes one step back (analytic continuation)

@@ -58,6 +58,12 @@ def time_step(model: ModalModel, n: int) -> float:
     return (g.b2 - g.a1) / model.eig.material.wave_speed / n
 
 
+def wave_arrival_time(model: ModalModel) -> float:
+    """(b1 - a1)/C (s): before it the load's wave front has not reached the interface."""
+    g = model.eig.geometry
+    return (g.b1 - g.a1) / model.eig.material.wave_speed
+
+
 def _w_from_q(st: State, q, qd, P, alpha):
     return (q - st.particular * P) - 1j * (qd - st.particular * alpha * P) / st.omega
 
@@ -173,7 +179,8 @@ def run(model: ModalModel, t_end: float, n: int = 100, detection: str = "refined
         pk["wre"], pk["wim"], pk["x0s"], pk["x1s"], out, s_i0, series.every,
         P_IT, P_OT, np.ascontiguousarray(P_IT.T), np.ascontiguousarray(P_OT.T), _transition_vectors(model),
         model.p0, alpha, model.delta, kp, kd, geo.a1, geo.b1, mat.rho, dt, i_end, detection == "paper",
-        impact_requires_closing, EVENT_TOL_S, MIN_SUBSTEP_S, p_hi, p_lo, max_events_per_ms, s0, wr, wi,
+        impact_requires_closing, EVENT_TOL_S, MIN_SUBSTEP_S, p_hi, p_lo, max_events_per_ms,
+        int(np.floor(wave_arrival_time(model) / dt)), s0, wr, wi,
         *(ev[k] for k in EVENT_KEYS))
     status = {0: "complete", 1: "chatter", 2: "chatter"}[code]
     if status != "complete":

@@ -32,6 +32,7 @@ figures:
       - {label: d, geometry: main, delta_e: [1.9], N: 30, t_end_ms: 10, series: {quantities: [P2e, Ue1, Ue2], every: 2}}
   fig03:
     title: The 21st cluster of Fig 2(c)
+    options: {cluster: 21}   # 1-based cluster to enlarge (fig03.py docstring lists the options)
     sweeps:
       - {label: c, geometry: main, delta_e: [0.5], N: 30, t_end_ms: 10, series: {quantities: [P2e, Ue1, Ue2], every: 1}}
   fig04:

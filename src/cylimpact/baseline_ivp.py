@@ -22,7 +22,9 @@ Event rule (the same as the modal solver's): a search starting with the event fu
 armed (the next downward zero is the event); one starting with f <= 0 (e.g. a gap that the
 truncated projection leaves slightly negative after a separation) is disarmed: f must first
 become positive, and if it does not within ARM_GUARD_PERIODS periods of the top mode of the
-state the event is forced at that time (flag `forced`).
+state the event is forced at that time (flag `forced`).  As in the modal solver (reproduction
+notes A20), no event is searched before the load's wave front reaches the interface,
+t_a = (b1 - a1)/C: until then the truncated modal sum only rings there.
 """
 
 from __future__ import annotations
@@ -134,18 +136,22 @@ def _initial(model: ModalModel, s):
 
 
 def simulate_ivp(model: ModalModel, t_end: float, rtol: float = 1e-8, atol: float | None = None,
-                 max_events: int = 10_000, t_eval=None, method: str = "DOP853") -> IVPResult:
+                 max_events: int = 10_000, t_eval=None, method: str = "DOP853",
+                 quiet_until: float | None = None) -> IVPResult:
     """Integrate 0 <= t <= t_end (s) with solve_ivp; events restart the integration.
 
     rtol: relative tolerance; atol: absolute tolerance of the scaled modal coordinates
     (default 1e-3 rtol; the first modes are O(1) in these units), atol * omega_j for their rates.
     t_eval: sample times (s) of Ue1, Ue2 (default none).  Stops after max_events events.
+    quiet_until: no event before this time (s); default the wave arrival (b1 - a1)/C.
     """
     if not (np.isfinite(t_end) and t_end > 0):
         raise ValueError(f"t_end = {t_end!r} must be a finite time > 0 (s)")
     if not rtol > 0:
         raise ValueError("rtol must be > 0")
     atol = 1e-3 * rtol if atol is None else float(atol)
+    geo = model.eig.geometry
+    t_quiet = (geo.b1 - geo.a1) / model.eig.material.wave_speed if quiet_until is None else quiet_until
     wall0 = time.perf_counter()
     s = SCALE / model.p0
     segs = {False: _Segment(model.separated, model, s, rtol, atol),
@@ -170,6 +176,18 @@ def simulate_ivp(model: ModalModel, t_end: float, rtol: float = 1e-8, atol: floa
 
     while t < t_end:
         seg = segs[contact]
+        if t < t_quiet:  # before the wave front reaches the interface: no event search
+            t_lim = min(t_end, t_quiet)
+            te_list = t_eval[k_eval:]
+            sol = solve_ivp(seg.rhs, (t, t_lim), y, method=method, rtol=rtol, atol=seg.atol,
+                            t_eval=te_list[te_list <= t_lim], dense_output=True)
+            nfev += sol.nfev
+            nseg += 1
+            record(sol, seg)
+            if sol.status == -1:
+                raise RuntimeError(f"solve_ivp failed at t = {t:.6g} s: {sol.message}")
+            t, y = t_lim, sol.sol(t_lim)
+            continue
         armed = seg.event_fn(t, y) > 0.0
         fall = lambda tt, yy: seg.event_fn(tt, yy)
         fall.terminal, fall.direction = True, -1.0
@@ -207,5 +225,6 @@ def simulate_ivp(model: ModalModel, t_end: float, rtol: float = 1e-8, atol: floa
                      cat(ts), cat(u1), cat(u2), time.perf_counter() - wall0, status, t,
                      nfev, nseg,
                      dict(N=model.n_modes, delta_e=model.delta * SCALE / model.p0, rtol=rtol,
-                          atol=atol, method=method, t_end_s=t_end, alpha_per_s=model.alpha))
+                          atol=atol, method=method, t_end_s=t_end, alpha_per_s=model.alpha,
+                          quiet_until_s=t_quiet))
 

@@ -24,8 +24,8 @@ figures:
   fig02:
     title: Sample responses P2e, Ue1 - De, Ue2
     sweeps:
-      - {label: a, geometry: small, delta_e: [0.0], t_end_ms: 10, series: {quantities: [P2e, Ue1, Ue2], every: 2}}
-      - {label: b, geometry: small, delta_e: [0.1], t_end_ms: 10, series: {quantities: [P2e, Ue1, Ue2], every: 2}}
+      - {label: a, geometry: small, delta_e: [0.0], t_end_ms: 10, max_events_per_ms: 5000, series: {quantities: [P2e, Ue1, Ue2], every: 2}}
+      - {label: b, geometry: small, delta_e: [0.1], t_end_ms: 10, max_events_per_ms: 5000, series: {quantities: [P2e, Ue1, Ue2], every: 2}}
       - {label: c, geometry: main, delta_e: [0.5], N: 150, t_end_ms: 12, series: {quantities: [P2e, Ue1, Ue2], every: 1}}
       - {label: d, geometry: main, delta_e: [1.9], N: 150, t_end_ms: 12, series: {quantities: [P2e, Ue1, Ue2], every: 2}}
   fig03:

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import os
+import re
 import signal
 import subprocess
 import time
@@ -133,8 +134,8 @@ def _planned(proc) -> dict:
     if "Nothing to be done" in out:
         return {}
     stats = out.split("Job stats:", 1)[1].split("\n\n")[0]
-    rows = [line.split() for line in stats.splitlines()[3:] if line.strip()]
-    return {r[0]: int(r[1]) for r in rows if len(r) == 2 and r[1].isdigit()}
+    return {m.group(1): int(m.group(2)) for m in re.finditer(r"^(\w+)\s+(\d+)\s*$", stats, re.M)
+            if m.group(1) != "total"}
 
 
 def test_changing_one_figure_reruns_only_its_jobs(reference):
@@ -150,15 +151,20 @@ def test_changing_one_figure_reruns_only_its_jobs(reference):
 
 
 def test_editing_a_module_reruns_the_rules_that_use_it(reference):
+    """Snakemake (>= 9.18) compares checksums of inputs, so the edit must change the content;
+    the module is restored byte for byte (and its mtime) afterwards."""
     import cylimpact.spectra as mod
 
     path = Path(mod.__file__)
-    st = path.stat()
+    original, st = path.read_bytes(), path.stat()
     try:
-        os.utime(path, (st.st_atime, time.time() + 5))
-        jobs = _planned(_run(reference, "-n"))
+        path.write_bytes(original + b"\n# an edit made by test_reliability (reverted)\n")
+        proc = _run(reference, "-n")
+        jobs = _planned(proc)
     finally:
+        path.write_bytes(original)
         os.utime(path, ns=(st.st_atime_ns, st.st_mtime_ns))
+    assert jobs, proc.stdout[-2000:] + proc.stderr[-2000:]
     assert "simulate" not in jobs and "eigen_table" not in jobs, jobs
     assert jobs.get("spectra") == 1 and jobs.get("counts") == 1, jobs  # both list the analysis modules
 

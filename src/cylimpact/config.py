@@ -139,7 +139,7 @@ def resolved_sweep(cfg: dict, sweep: dict) -> dict:
         "n": _as_list(sweep.get("n", num["n"])),
         "detection": sweep.get("detection", num["detection"]),
         "impact_requires_closing": sweep.get("impact_requires_closing", num["impact_requires_closing"]),
-        "max_events_per_ms": num["max_events_per_ms"],
+        "max_events_per_ms": sweep.get("max_events_per_ms", num["max_events_per_ms"]),
         "t_end_ms": sweep["t_end_ms"],
         "series": None,
     }

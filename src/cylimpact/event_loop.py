@@ -67,7 +67,7 @@ def _project(s, N, q, qd, qn, qdn, PIT, POT, PITt, POTt, vecs, p1, p1dot, delta)
 
 
 @njit(cache=True)
-def run_loop(Ms, N, omega, part, W, X0, X1, a1u, cr, ci, dyr, dyi, ws_r, ws_i, a, b, guard_steps,
+def run_loop(Ms, N, omega, part, W, X0, X1, a1u, cr, ci, dyr, dyi, ws_r, ws_i, a, b, guard_s,
              wre, wim, x0s, x1s, out, s_i0, s_every,
              PIT, POT, PITt, POTt, vecs,
              p0, alpha, delta, kp, kd, a1, b1, rho, dt, i_end, paper, closing, tol, hmin,
@@ -99,7 +99,8 @@ def run_loop(Ms, N, omega, part, W, X0, X1, a1u, cr, ci, dyr, dyi, ws_r, ws_i, a
         f1 = X1[s, 0]
         k2 += abs(f1) * alpha * alpha * p_hi
         can = sgn < 0 or X0[s, 0] + min(f1 * p_hi, f1 * p_lo) - reach <= 0.0
-        i_lim = i_end if sgn > 0 else min(i_end, i_next + guard_steps[s])
+        t_guard = t + guard_s[s]  # a disarmed search ends here, whatever the grid (n-independent)
+        i_lim = i_end if sgn > 0 else min(i_end, int(np.ceil(t_guard / dt)))
         pap = paper
         if i_next <= i_quiet:
             sgn, can, pap, i_lim = 1.0, False, False, min(i_end, i_quiet)
@@ -116,7 +117,7 @@ def run_loop(Ms, N, omega, part, W, X0, X1, a1u, cr, ci, dyr, dyi, ws_r, ws_i, a
             if sgn_out > 0:
                 t, i_next = ilast * dt, ilast + 1
                 continue
-            te, forced = ilast * dt, 1
+            te, forced = min(t_guard, ilast * dt), 1
         # amplitudes at the event time
         sft = te - ilast * dt
         for j in range(M):

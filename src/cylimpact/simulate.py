@@ -113,7 +113,7 @@ def _packed_states(model: ModalModel, dt, quantities):
         cr=np.cos(omega * dt), ci=np.sin(omega * dt), dyr=np.cos(ang), dyi=np.sin(ang),
         ws_r=np.empty((levels + 2, M)), ws_i=np.empty((levels + 2, M)),
         a=W[:, 0, :].copy(), b=-W[:, 0, :] * omega,
-        guard_steps=np.array([int(np.ceil(ARM_GUARD_PERIODS * 2 * np.pi / st.omega.max() / dt)) for st in sts]),
+        guard_s=np.array([ARM_GUARD_PERIODS * 2 * np.pi / st.omega.max() for st in sts]),
         wre=np.array([x[0] for x in samp]), wim=np.array([x[1] for x in samp]),
         x0s=np.array([x[2] for x in samp]), x1s=np.array([x[3] for x in samp]))
 
@@ -175,7 +175,7 @@ def run(model: ModalModel, t_end: float, n: int = 100, detection: str = "refined
     p_hi, p_lo = max(1.0, np.exp(alpha * t_end)), min(1.0, np.exp(alpha * t_end))
     n_ev, code, t_stop = event_loop.run_loop(
         pk["Ms"], model.n_modes, pk["omega"], pk["part"], pk["W"], pk["X0"], pk["X1"], pk["a1u"],
-        pk["cr"], pk["ci"], pk["dyr"], pk["dyi"], pk["ws_r"], pk["ws_i"], pk["a"], pk["b"], pk["guard_steps"],
+        pk["cr"], pk["ci"], pk["dyr"], pk["dyi"], pk["ws_r"], pk["ws_i"], pk["a"], pk["b"], pk["guard_s"],
         pk["wre"], pk["wim"], pk["x0s"], pk["x1s"], out, s_i0, series.every,
         P_IT, P_OT, np.ascontiguousarray(P_IT.T), np.ascontiguousarray(P_OT.T), _transition_vectors(model),
         model.p0, alpha, model.delta, kp, kd, geo.a1, geo.b1, mat.rho, dt, i_end, detection == "paper",

@@ -6,7 +6,8 @@ TARGETS.append(lambda: expand("results/figures/{fig}.{ext}", fig=FIGURES, ext=("
 rule figure:
     input:
         data=lambda wc: figure_inputs(wc.fig),
-        code=lambda wc: package_sources("figures.__init__", "figures.style", f"figures.{wc.fig}"),
+        code=lambda wc: package_sources("figures.__init__", "figures.style", "figures.series_helpers",
+                                        "figures.analysis_helpers", f"figures.{wc.fig}"),
     output:
         png="results/figures/{fig}.png",
         pdf="results/figures/{fig}.pdf",

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -34,8 +35,16 @@ class FigureContext:
     files: list                  # every input file of the figure
     analysis: dict = field(default_factory=dict)
 
-    def _files(self, sid, suffix=".h5", folder="results/sim"):
-        return sorted(f for f in self.files if f"{folder}/{sid}/" in f and f.endswith(suffix))
+    def _files(self, sid):
+        """The sweep's simulation files in run order (N in config order, then chunk index), the
+        order the analysis tables' `run` column follows."""
+        order = {int(N): k for k, N in enumerate(self.sweeps[sid]["N"])}
+
+        def key(f):
+            m = re.search(r"/N(\d+)_c(\d+)\.h5$", f)
+            return (order.get(int(m.group(1)), 10**9), int(m.group(2)))
+
+        return sorted((f for f in self.files if f"results/sim/{sid}/" in f and f.endswith(".h5")), key=key)
 
     def runs(self, sid, series=True):
         """Runs of a sweep (params, events, series) from its simulation files."""

@@ -53,10 +53,15 @@ def _f1_by_delta(peaks: pd.DataFrame, quantity: str) -> pd.Series:
     return p.groupby("delta_e").f1_hz.first()
 
 
-def _f2(peaks, de, quantity, f1):
-    """f2: the largest peak above 1.3 f1 and below 6 kHz that is not a harmonic k f1 (2%)."""
+def _f2(peaks, de, quantity, f1, independent=False):
+    """f2: the largest peak in (1.25, 2.5) f1; with independent=True, the figures' rule (not within
+    the naming tolerance of 2 f1: figures.analysis_helpers.f1_f2)."""
+    from .figures.analysis_helpers import f1_f2, name_tolerance
+
     p = peaks[(peaks.quantity == quantity) & np.isclose(peaks.delta_e, de)]
-    p = p[(p.freq_hz > 1.3 * f1) & (p.freq_hz < 6000)]
+    if independent:
+        return f1_f2(p, name_tolerance(float(p.resolution_hz.iloc[0]), f1))[1] if len(p) else np.nan
+    p = p[(p.freq_hz > 1.25 * f1) & (p.freq_hz < 2.5 * f1)].sort_values("amplitude", ascending=False)
     return float(p.freq_hz.iloc[0]) if len(p) else np.nan
 
 
@@ -75,14 +80,21 @@ def spectral_claims(peaks: pd.DataFrame | None, spectra: dict | None, quantity="
     rows.append(_row("S1", "f1 at De = 0.6", 1981.0, get(0.6), "Hz", 0.02, src, rel=True))
     f2 = _f2(peaks, 0.6, quantity, get(0.6)) if np.isfinite(get(0.6)) else np.nan
     rows.append(_row("S2", "f2 at De = 0.6 ('just the double of f1')", 3869.0, f2, "Hz", 0.02, src, rel=True))
-    f2_15 = _f2(peaks, 1.5, quantity, get(1.5)) if np.isfinite(get(1.5)) else np.nan
+    f2_15 = _f2(peaks, 1.5, quantity, get(1.5), independent=True) if np.isfinite(get(1.5)) else np.nan
     ratio = f2_15 / get(1.5) if np.isfinite(get(1.5)) else np.nan
-    rows.append(_row("S3", "f2/f1 locked at 8/5 by De = 1.5", 1.6, ratio, "1", 0.03, src, rel=True))
+    rows.append(_row("S3", "f2/f1 locked at 8/5 by De = 1.5 (f2 = largest peak in (1.25, 2.5) f1 that is not 2 f1)",
+                     1.6, ratio, "1", 0.03, src, "NaN: no independent f2 found at De = 1.5", rel=True))
     lw = peaks[(peaks.quantity == quantity) & np.isclose(peaks.delta_e, 0.1)]
     lw_v = float(lw.f1_fwhm_hz.iloc[0]) if len(lw) else np.nan
     res = float(lw.resolution_hz.iloc[0]) if len(lw) else np.nan
     rows.append(_row("S4", "linewidth of f1 at De = 0.1 (FWHM of the amplitude peak)", 280.0, lw_v, "Hz", 0.25, src,
-                     f"frequency resolution {res:.1f} Hz; the paper does not define its linewidth", rel=True))
+                     f"frequency resolution {res:.1f} Hz: a Hann-windowed line is 2 bins wide at half amplitude, "
+                     f"so a width near {2 * res:.0f} Hz is resolution-limited; the paper's 280 Hz would be the "
+                     "resolution limit of a ~7 ms window (its window is not stated)", rel=True))
+    lo = float(inside.index.min()) if len(inside) else np.nan
+    rows.append(_row("S7", f"f1 approaches f_T = 2052.6 Hz as De decreases but never equals it (f1 - f_T at De = {lo:g})",
+                     None, get(lo) - 2052.6 if np.isfinite(lo) else None, "Hz", None, src,
+                     "qualitative in the paper; compare with the frequency resolution of the same row in S4"))
     rows.append(_peak_12745(spectra, peaks, quantity))
     rows.append(_broadband(spectra, peaks, quantity))
     return rows
@@ -189,6 +201,12 @@ def sweep_claims(fig5_counts, fig7_peaks, fig2_all_counts) -> list:
         ratio = float((hi.N_c / hi.N_i.clip(lower=1)).mean()) if len(hi) else np.nan
         rows.append(_row("C5", "N_c almost equal to N_i after De = 1.8 (mean N_c/N_i)", 1.0, ratio, "1", 0.2,
                          "Fig 5 coarse sweep (counts.csv)", rel=True))
+        before = c[(c.delta_e >= 0.50) & (c.delta_e < 0.60)].N_c.mean()
+        after = c[(c.delta_e >= 0.60) & (c.delta_e <= 0.70)].N_c.mean()
+        rows.append(_row("C7", "a jump of N_c at De = 0.6 (mean N_c over 0.6-0.7 / over 0.5-0.6)", None,
+                         float(after / before) if before else None, "1", None, "Fig 5 coarse sweep (counts.csv)",
+                         "the paper attributes the jump to cluster splitting and its counting rule",
+                         verdict="agrees" if before and after / before > 1.2 else "disagrees"))
     if fig7_peaks is not None and not fig7_peaks.empty:
         p = fig7_peaks[fig7_peaks.quantity == "Ue2"].groupby("N").noise_floor.first()
         note = ", ".join(f"N={int(k)}: {v:.2e}" for k, v in p.items())
@@ -224,9 +242,11 @@ def total_cylinder_peak_ratio(radii: dict, material: dict) -> dict:
 
 def peak_ratio_claim(radii, material) -> dict:
     r = total_cylinder_peak_ratio(radii, material)
-    return _row("F5", "total cylinder alone: first peak / second peak", 1 / 3, r["b1"], "1", None,
+    return _row("F5", "total cylinder alone: first peak / second peak", 1 / 3, r["b1"], "1", 1.0,
                 "closed form (report.total_cylinder_peak_ratio)",
-                "at r = b1; at a1: {:.2f}, at b2: {:.2f}; our 'second' peak is 6753.9 Hz".format(r["a1"], r["b2"]))
+                "closed-form mode amplitudes of u at r = b1 (at a1: {:.2f}, at b2: {:.2f}); the second peak is the "
+                "6753.9 Hz mode; the paper does not say where it measured, nor which ratio (1/3 or 3)".format(r["a1"], r["b2"]),
+                rel=True)
 
 
 def md_table(df: pd.DataFrame, floatfmt="{:.4g}") -> str:

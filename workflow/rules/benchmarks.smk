@@ -1,0 +1,41 @@
+# Benchmarks and the convergence study: `snakemake benchmarks` (not part of `all`: they take
+# several minutes and their wall times are only meaningful on an otherwise idle machine).
+# The report shows their tables when they exist.
+
+BENCHMARKS = {
+    "eigen": ("bench_eigen.py", ["eigen.csv", "eigen.png"]),
+    "solver": ("bench_solver.py", ["solver.csv", "solver.png"]),
+    "analysis": ("bench_analysis.py", ["analysis.csv", "analysis.png"]),
+    "reference_fem": ("bench_reference_fem.py", ["reference_fem.csv", "reference_fem.png"]),
+    "energy": ("energy_study.py", ["energy_scaling.csv", "energy_scaling.png"]),
+    "convergence": ("convergence_study.py", ["speed_vs_error.csv", "speed_vs_error.png", "hard_cases.csv"]),
+}
+
+
+rule benchmark:
+    input:
+        script=lambda wc: f"benchmarks/{BENCHMARKS[wc.bench][0]}",
+        code=package_sources("kernel", "event_loop", "simulate", "eigen_table", "dimension", "reference_fem"),
+    output:
+        touch("results/benchmarks/.done_{bench}"),
+    wildcard_constraints:
+        bench="|".join(BENCHMARKS),
+    log:
+        "results/logs/benchmark/{bench}.log",
+    benchmark:
+        "results/benchmarks/rules/benchmark/{bench}.tsv"
+    threads: 2
+    resources:
+        mem_mb=4000,
+        runtime=30,
+    shell:
+        "python {input.script} > {log} 2>&1"
+
+
+rule benchmarks:
+    input:
+        expand("results/benchmarks/.done_{bench}", bench=BENCHMARKS),
+
+
+localrules:
+    benchmarks,

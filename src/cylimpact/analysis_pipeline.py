@@ -43,6 +43,15 @@ def _run_id(run: dict) -> dict:
     return {"delta_e": float(p["delta_e"]), "N": int(p["N"]), "n": int(p["n"]), "detection": str(p["detection"])}
 
 
+def energy_audit(run: dict) -> dict:
+    """Energy (J/m at p0) before the first and after the last event, and the sum of all jumps."""
+    ev = run["events"]
+    if not ev["time"].size:
+        return {"energy_first_J_per_m": np.nan, "energy_last_J_per_m": np.nan, "energy_jump_sum_J_per_m": 0.0}
+    return {"energy_first_J_per_m": float(ev["energy_before"][0]), "energy_last_J_per_m": float(ev["energy_after"][-1]),
+            "energy_jump_sum_J_per_m": float(np.sum(ev["energy_after"] - ev["energy_before"]))}
+
+
 def counts_and_clusters(runs: list, gap_fraction: float, t_ref: float):
     """Per-run counts (N_i, N_c, energy audit) and the per-cluster table of every run."""
     rows, tables = [], []
@@ -51,14 +60,10 @@ def counts_and_clusters(runs: list, gap_fraction: float, t_ref: float):
         t_stop = float(run["params"]["t_stop_s"])
         res = find_clusters(ti, ts, np.nan_to_num(pk, nan=0.0), (0.0, t_stop + 1e-12), t_ref, gap_fraction)
         ev = run["events"]
-        e0 = ev["energy_before"][0] if ev["time"].size else np.nan
-        e1 = ev["energy_after"][-1] if ev["time"].size else np.nan
         dur = ts - ti
         rows.append({"run": k, **_run_id(run), "N_i": res.n_impacts, "N_c": res.n_clusters,
                      "n_events": int(ev["time"].size), "status": run["params"]["status"],
-                     "t_stop_s": t_stop, "wall_s": float(run["params"]["wall_s"]),
-                     "energy_first_J_per_m": e0, "energy_last_J_per_m": e1,
-                     "energy_jump_sum_J_per_m": float(np.sum(ev["energy_after"] - ev["energy_before"])),
+                     "t_stop_s": t_stop, "wall_s": float(run["params"]["wall_s"]), **energy_audit(run),
                      "short_contacts_below_1us": int(np.sum(dur < 1e-6)),
                      "forced_events": int(np.sum(ev["forced"]))})
         tab = res.table.copy()
@@ -93,7 +98,7 @@ def spectra(runs: list, t_cut_s: float, f_noise_hz: float = 3000.0, window: str 
                 rows.append({"run": k, **_run_id(run), "quantity": q, "freq_hz": p.freq_hz,
                              "amplitude": p.amplitude, "f1_hz": f1,
                              "f1_fwhm_hz": float(np.atleast_1d(lw)[0]),
-                             "resolution_hz": float(f[1] - f[0]), "noise_floor": floor})
+                             "resolution_hz": float(f[1] - f[0]), "noise_floor": floor, **energy_audit(run)})
     return spec, pd.DataFrame(rows)
 
 
@@ -112,5 +117,6 @@ def dimensions(runs: list, tau_s: float, dim: int, n_points: int, quantity: str 
         curves[k] = r
         rows.append({"run": k, **_run_id(run), "n_points": int(pts.shape[0]), "lag_samples": lag,
                      "tau_s": lag * dt, "D1": r.d1, "D1_err": r.d1_err, "D2_nolds": d2,
-                     "D1_ge_D2": bool(r.d1 + r.d1_err >= d2), "status": run["params"]["status"]})
+                     "D1_ge_D2": bool(r.d1 + r.d1_err >= d2), "status": run["params"]["status"],
+                     **energy_audit(run)})
     return pd.DataFrame(rows), curves

@@ -255,3 +255,23 @@ def md_table(df: pd.DataFrame, floatfmt="{:.4g}") -> str:
     head = "| " + " | ".join(map(str, df.columns)) + " |"
     rule = "|" + "---|" * len(df.columns)
     return "\n".join([head, rule] + ["| " + " | ".join(cell(v) for v in row) + " |" for row in df.itertuples(index=False)])
+
+
+def energy_table(tables: list) -> pd.DataFrame:
+    """One row per figure sweep: the energy audit of its runs (J/m at p0).
+
+    tables: [(figure, sweep label, DataFrame with energy_* and detection columns)]. The continuum
+    conserves E = kinetic + strain - work of p1 (E = 0 at t = 0); the oscillation energy available
+    is ~1.1 J/m for the main geometry at p0 = 1 MPa (docs/methods/solver-energy.md).
+    """
+    rows = []
+    for fig, label, df in tables:
+        if "energy_last_J_per_m" not in df:
+            continue
+        d = df.drop_duplicates(subset=[c for c in ("delta_e", "N", "n", "detection") if c in df])
+        drift = d.energy_last_J_per_m - d.energy_first_J_per_m
+        rows.append({"figure": fig, "sweep": label, "runs": len(d), "detection": ",".join(sorted(set(d.detection))),
+                     "E_first_mean_J_per_m": float(d.energy_first_J_per_m.mean()),
+                     "drift_min_J_per_m": float(drift.min()), "drift_max_J_per_m": float(drift.max()),
+                     "runaway": bool((drift > 1.0).any())})
+    return pd.DataFrame(rows)

@@ -53,6 +53,19 @@ with open(sm.log[0], "w") as log:
             extra.append((title, report.md_table(pd.read_csv(path))))
         else:
             extra.append((title, f"`{path}` not generated in this run (`snakemake benchmarks`)."))
+    audit = []
+    for fig in sorted(cfg["figures"]):
+        for name in ("counts", "peaks", "dimension"):
+            audit += [(fig, lab, df) for lab, df, _, _ in tables(fig, name)]
+    etab = report.energy_table(audit)
+    extra.insert(0, ("Energy audit of every run behind a figure",
+                     "E = kinetic + strain − work of p1 (J/m at p0 = 1 MPa) before the first and after the last "
+                     "event. The continuum conserves E; `refined` runs lose energy at every impact (truncation of "
+                     "the velocity jump to N modes, ∝ 1/N per impact, see docs/methods/solver-energy.md), `paper` "
+                     "runs gain it (overlap projected into the welded basis). A drift comparable to the ~1.1 J/m of "
+                     "oscillation energy means the late part of a long run is numerically damped (refined) or "
+                     "pumped (paper). `runaway` flags a gain above 1 J/m.\n\n" + report.md_table(etab)
+                     if len(etab) else "no energy data"))
     figs = [Path(p).name for p in sm.input.figures if p.endswith(".png")]
     write_text(report.markdown(table, figs, extra), sm.output.md)
     print(table.to_string(), file=log)

@@ -275,3 +275,17 @@ def energy_table(tables: list) -> pd.DataFrame:
                      "drift_min_J_per_m": float(drift.min()), "drift_max_J_per_m": float(drift.max()),
                      "runaway": bool((drift > 1.0).any())})
     return pd.DataFrame(rows)
+
+
+def cluster_rule_sensitivity(runs: list, t_ref: float, fractions=(0.02, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.4, 0.5, 0.75, 1.0)):
+    """N_c of each run against the cluster rule's gap_fraction (analysis.cluster_gap_fraction)."""
+    from .analysis_pipeline import contacts
+    from .clusters import cluster_count_vs_parameter
+
+    cols = {}
+    for run in runs:
+        ti, ts, pk = contacts(run["events"])
+        t1 = float(run["params"]["t_stop_s"]) + 1e-12
+        df = cluster_count_vs_parameter(ti, ts, np.nan_to_num(pk), (0.0, t1), t_ref, fractions)
+        cols[f"De={float(run['params']['delta_e']):g}, N={int(run['params']['N'])}"] = df.n_clusters.to_numpy()
+    return pd.DataFrame({"gap_fraction": list(fractions), **cols})

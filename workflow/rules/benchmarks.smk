@@ -9,6 +9,7 @@ BENCHMARKS = {
     "reference_fem": ("bench_reference_fem.py", ["reference_fem.csv", "reference_fem.png"]),
     "energy": ("energy_study.py", ["energy_scaling.csv", "energy_scaling.png"]),
     "convergence": ("convergence_study.py", ["speed_vs_error.csv", "speed_vs_error.png", "hard_cases.csv"]),
+    "hard_cases": ("hard_cases.py", ["hard_cases_solver.csv"]),
 }
 
 

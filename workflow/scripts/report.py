@@ -48,9 +48,14 @@ with open(sm.log[0], "w") as log:
     for title, path in (("Speed against error", "results/benchmarks/speed_vs_error.csv"),
                         ("Solver speed", "results/benchmarks/solver.csv"),
                         ("Energy audit scaling", "results/benchmarks/energy_scaling.csv"),
-                        ("Hard cases", "results/benchmarks/hard_cases.csv")):
+                        ("Hard cases of the modal solver (check, result, time)", "results/benchmarks/hard_cases_solver.csv"),
+                        ("Hard cases: solve_ivp against the modal solver", "results/benchmarks/hard_cases.csv"),
+                        ("Speed ratios at equal error", "results/benchmarks/speed_ratios.csv"),
+                        ("Convergence rates", "results/benchmarks/convergence_rates.csv")):
         if Path(path).exists():
-            extra.append((title, report.md_table(pd.read_csv(path))))
+            png = Path(path).with_suffix(".png")
+            img = f"\n\n![{png.name}](../benchmarks/{png.name})" if png.exists() else ""
+            extra.append((title, report.md_table(pd.read_csv(path)) + img))
         else:
             extra.append((title, f"`{path}` not generated in this run (`snakemake benchmarks`)."))
     audit = []
@@ -66,6 +71,20 @@ with open(sm.log[0], "w") as log:
                      "oscillation energy means the late part of a long run is numerically damped (refined) or "
                      "pumped (paper). `runaway` flags a gain above 1 J/m.\n\n" + report.md_table(etab)
                      if len(etab) else "no energy data"))
+    from cylimpact.analysis_pipeline import reference_period
+
+    sens = []
+    for fig in ("fig02", "fig08"):
+        for lab, _, ctx, sid in tables(fig, "counts"):
+            sens += ctx.runs(sid, series=False)
+    if sens:
+        t_ref = reference_period(main, cfg["material"])
+        extra.insert(1, ("How N_c depends on the cluster rule",
+                         f"N_c against `analysis.cluster_gap_fraction` (threshold on the free flight between "
+                         f"contacts, in units of 1/f_T = {t_ref * 1e3:.3f} ms; the config uses "
+                         f"{cfg['analysis']['cluster_gap_fraction']}) for the runs of Figs 2 and 8 "
+                         "([reproduction notes A13](../../docs/reproduction-notes.md)).\n\n"
+                         + report.md_table(report.cluster_rule_sensitivity(sens, t_ref), floatfmt="{:g}")))
     figs = [Path(p).name for p in sm.input.figures if p.endswith(".png")]
     write_text(report.markdown(table, figs, extra), sm.output.md)
     print(table.to_string(), file=log)

@@ -83,7 +83,8 @@ def spectral_claims(peaks: pd.DataFrame | None, spectra: dict | None, quantity="
     f2_15 = _f2(peaks, 1.5, quantity, get(1.5), independent=True) if np.isfinite(get(1.5)) else np.nan
     ratio = f2_15 / get(1.5) if np.isfinite(get(1.5)) else np.nan
     rows.append(_row("S3", "f2/f1 locked at 8/5 by De = 1.5 (f2 = largest peak in (1.25, 2.5) f1 that is not 2 f1)",
-                     1.6, ratio, "1", 0.03, src, "NaN: no independent f2 found at De = 1.5", rel=True))
+                     1.6, ratio, "1", 0.03, src, "NaN: no peak other than 2 f1 in (1.25, 2.5) f1 reaches 5 % of f1 at De = 1.5",
+                     rel=True, verdict=None if np.isfinite(ratio) or not np.isfinite(get(1.5)) else "disagrees"))
     lw = peaks[(peaks.quantity == quantity) & np.isclose(peaks.delta_e, 0.1)]
     lw_v = float(lw.f1_fwhm_hz.iloc[0]) if len(lw) else np.nan
     res = float(lw.resolution_hz.iloc[0]) if len(lw) else np.nan

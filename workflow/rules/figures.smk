@@ -9,7 +9,7 @@ rule figure:
         code=lambda wc: package_sources("figures.__init__", "figures.style", "figures.series_helpers",
                                         "figures.analysis_helpers", f"figures.{wc.fig}"),
     output:
-        png="results/figures/{fig}.png",
+        png=report("results/figures/{fig}.png", category="Figures", labels={"figure": "{fig}"}),
         pdf="results/figures/{fig}.pdf",
     params:
         entry=lambda wc: config["figures"][wc.fig],

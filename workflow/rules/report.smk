@@ -12,7 +12,7 @@ rule report:
         code=package_sources("report", "figures.preview"),
     output:
         md="results/report/report.md",
-        csv="results/report/claims.csv",
+        csv=report("results/report/claims.csv", category="Reproduction report", labels={"table": "claims"}),
     params:
         config=config,
     log:

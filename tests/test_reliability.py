@@ -170,7 +170,8 @@ def test_editing_a_module_reruns_the_rules_that_use_it(reference):
 
 
 def test_undefined_figure_is_a_clear_error(reference):
-    proc = run_snakemake(reference, "-n", "--configfile", "tiny.yaml", "results/figures/fig09.png")
+    # the target goes before --configfile, which takes several values
+    proc = run_snakemake(reference, "-n", "results/figures/fig09.png", "--configfile", "tiny.yaml")
     assert proc.returncode != 0
     assert "fig09" in proc.stdout + proc.stderr and "not defined" in proc.stdout + proc.stderr
 

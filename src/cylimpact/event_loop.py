@@ -55,19 +55,29 @@ def _to_w(s, M, omega, part, q, qd, P, alpha, wr, wi):
 
 @njit(cache=True)
 def _project(s, N, q, qd, qn, qdn, PIT, POT, PITt, POTt, vecs, p1, p1dot, delta):
-    """Impact (s = SEP -> CON) or separation (s = CON -> SEP) projection of (q, qdot)."""
+    """Impact (s = SEP -> CON) or separation (s = CON -> SEP) projection of (q, qdot).
+
+    Displacements and velocities are projected together (one matrix-matrix product per matrix)."""
     if s == SEP:
-        qn[:N] = PIT @ q[:N] + POT @ q[N:2 * N] + p1 * vecs[0] - delta * vecs[1]
-        qdn[:N] = PIT @ qd[:N] + POT @ qd[N:2 * N] + p1dot * vecs[0]
+        QI, QO = np.empty((N, 2)), np.empty((N, 2))
+        QI[:, 0], QI[:, 1] = q[:N], qd[:N]
+        QO[:, 0], QO[:, 1] = q[N:2 * N], qd[N:2 * N]
+        R = PIT @ QI + POT @ QO
+        qn[:N] = R[:, 0] + p1 * vecs[0] - delta * vecs[1]
+        qdn[:N] = R[:, 1] + p1dot * vecs[0]
     else:
-        qn[:N] = PITt @ q[:N] + p1 * vecs[2] + delta * vecs[3]
-        qdn[:N] = PITt @ qd[:N] + p1dot * vecs[2]
-        qn[N:2 * N] = POTt @ q[:N] + p1 * vecs[4] + delta * vecs[5]
-        qdn[N:2 * N] = POTt @ qd[:N] + p1dot * vecs[4]
+        QT = np.empty((N, 2))
+        QT[:, 0], QT[:, 1] = q[:N], qd[:N]
+        RI = PITt @ QT
+        RO = POTt @ QT
+        qn[:N] = RI[:, 0] + p1 * vecs[2] + delta * vecs[3]
+        qdn[:N] = RI[:, 1] + p1dot * vecs[2]
+        qn[N:2 * N] = RO[:, 0] + p1 * vecs[4] + delta * vecs[5]
+        qdn[N:2 * N] = RO[:, 1] + p1dot * vecs[4]
 
 
 @njit(cache=True)
-def run_loop(Ms, N, omega, part, W, X0, X1, a1u, cr, ci, dyr, dyi, ws_r, ws_i, a, b, guard_s,
+def run_loop(Ms, N, omega, part, W, X0, X1, a1u, cr, ci, dyr, dyi, ws_r, ws_i, kn, a, b, guard_s,
              wre, wim, x0s, x1s, out, s_i0, s_every,
              PIT, POT, PITt, POTt, vecs,
              p0, alpha, delta, kp, kd, a1, b1, rho, dt, i_end, paper, closing, tol, hmin,
@@ -106,7 +116,7 @@ def run_loop(Ms, N, omega, part, W, X0, X1, a1u, cr, ci, dyr, dyi, ws_r, ws_i, a
             sgn, can, pap, i_lim = 1.0, False, False, min(i_end, i_quiet)
         wrv, wiv = wr[:M], wi[:M]
         code, te, ilast, pk, sgn_out, t_arm = advance(
-            wrv, wiv, om, cr[s, :M], ci[s, :M], dyr[s, :, :M], dyi[s, :, :M], ws_r[:, :M], ws_i[:, :M],
+            wrv, wiv, om, cr[s, :M], ci[s, :M], dyr[s, :, :M], dyi[s, :, :M], ws_r[:, :M], ws_i[:, :M], kn[s],
             a[s, :M], b[s, :M], X0[s, 0], f1, alpha, dt, t, i_next, i_lim, pap, closing, sgn, k2, can,
             tol, hmin, wre[s, :, :M], wim[s, :, :M], x0s[s], x1s[s], out, s_i0, s_every)
         peak = max(peak, pk)

@@ -65,6 +65,12 @@ def _excluded(fl, dl, fr, dr, h, k2):
 
 
 @njit(cache=True)
+def _monotone(dl, dr, h, k2):
+    """True if f' < 0 on [0, h] is certified from the end slopes and |f''| <= k2."""
+    return dl < 0.0 and dr < 0.0 and dl + 0.5 * k2 * h < 0.0 and dr + 0.5 * k2 * h < 0.0
+
+
+@njit(cache=True)
 def event_value(wr, wi, omega, a, b, t_ref, t, f0, f1, alpha, sgn):
     """Signed event function and its rate at time t (s), amplitudes given at t_ref."""
     p = np.exp(alpha * t)
@@ -87,9 +93,47 @@ def _eval_rotated(src_r, src_i, dst_r, dst_i, fr_, fi_, a, b):
     return f, d
 
 
+@njit(cache=True, fastmath=True)
+def _eval_taylor(src_r, src_i, omega, a, b, s):
+    """(Re sum a w e^{i omega s}, sum b Im(...)) by the Taylor series of e^{ix}, |x| <= 0.01 (error < 1e-15)."""
+    f = 0.0
+    d = 0.0
+    for j in range(src_r.shape[0]):
+        x = omega[j] * s
+        x2 = x * x
+        c = 1.0 - x2 * (0.5 - x2 * (1.0 / 24.0 - x2 / 720.0))
+        sn = x * (1.0 - x2 * (1.0 / 6.0 - x2 * (1.0 / 120.0 - x2 / 5040.0)))
+        f += a[j] * (src_r[j] * c - src_i[j] * sn)
+        d += b[j] * (src_r[j] * sn + src_i[j] * c)
+    return f, d
+
+
+@njit(cache=True)
+def _newton(wr, wi, omega, a, b, f0, f1, alpha, sgn, l, h, fl, dl, tol):
+    """Safeguarded Newton for the root of a certified monotone bracket [l, l + h], amplitudes at l."""
+    lo, hi = 0.0, h
+    s = -fl / dl if dl < 0.0 else 0.5 * h
+    for _ in range(8):
+        if not (lo < s < hi):
+            s = 0.5 * (lo + hi)
+        f, d = _eval_taylor(wr, wi, omega, a, b, s)
+        p = np.exp(alpha * (l + s))
+        f = sgn * (f0 + f1 * p + f)
+        d = sgn * (f1 * alpha * p + d)
+        if f > 0.0:
+            lo = s
+        else:
+            hi = s
+        step = -f / d if d < 0.0 else 0.5 * (lo + hi) - s
+        s += step
+        if abs(step) < tol or hi - lo < tol:
+            break
+    return l + min(max(s, lo), hi)
+
+
 @njit(cache=True)
 def first_root_dyadic(wl_r, wl_i, dyr, dyi, a, b, f0, f1, alpha, sgn, k2, l, dt, tmin,
-                      fl, dl, fr, dr, ws_r, ws_i):
+                      fl, dl, fr, dr, ws_r, ws_i, omega, kn, tol):
     """First time in (tmin, l + dt] where the signed event function reaches <= 0, or -1.0 if none.
 
     The grid step [l, l + dt] is bisected depth first, left half first; a sub-interval is dropped
@@ -98,6 +142,8 @@ def first_root_dyadic(wl_r, wl_i, dyr, dyi, a, b, f0, f1, alpha, sgn, k2, l, dt,
     the last bracket (width dt / 2^K <= the event tolerance) is closed by a secant.  tmin must lie
     on the dt / 2^K grid; sub-intervals before it are skipped (amplitudes at l may then be the
     analytic continuation of the state before its start).  ws_r/ws_i: workspace (K + 2, M).
+    From level kn on (width small enough for a Taylor rotation), a bracket on which f is certified
+    monotone is closed by Newton instead of further bisection.
     """
     K = dyr.shape[0]
     st_l = np.empty(K + 2)
@@ -123,6 +169,8 @@ def first_root_dyadic(wl_r, wl_i, dyr, dyi, a, b, f0, f1, alpha, sgn, k2, l, dt,
                 return l
             if _excluded(fl, dl, fr, dr, h, k2):
                 continue
+        if k >= kn and fr <= 0.0 and not straddle and _monotone(dl, dr, h, k2):
+            return _newton(ws_r[top], ws_i[top], omega, a, b, f0, f1, alpha, sgn, l, h, fl, dl, tol)
         if k >= K:
             if fr <= 0.0 and not straddle:
                 return l + h * fl / (fl - fr)
@@ -155,6 +203,24 @@ def _align(t, tl, dt, K):
 
 
 @njit(cache=True)
+def _start_point(ts, fs, ds, k2, tl, dt, K):
+    """Where the dyadic search of the step [tl, tl + dt] may start when the state began at ts.
+
+    f >= fs + ds s - k2 s^2/2 > 0 is certified for 0 <= s < s*; the search starts at the coarsest
+    dyadic point (spacing dt/2^k) inside [ts, ts + s*], so reaching it costs k levels, not K.
+    """
+    reach = 0.0
+    if fs > 0.0:
+        reach = (ds + np.sqrt(ds * ds + 2.0 * k2 * fs)) / k2 if k2 > 0.0 else dt
+    for k in range(K + 1):
+        h = dt / 2.0**k
+        p = tl + np.ceil((ts - tl) / h) * h
+        if p <= ts + 0.999 * reach:
+            return p
+    return _align(ts, tl, dt, K)
+
+
+@njit(cache=True)
 def _sums(wr, wi, a, b):
     f = 0.0
     d = 0.0
@@ -174,7 +240,7 @@ def _sample(wr, wi, wre, wim, x0, x1, p, out, k):
 
 
 @njit(cache=True)
-def advance(wr, wi, omega, cr, ci, dyr, dyi, ws_r, ws_i, a, b, f0, f1, alpha, dt, t_s, i0, i_end,
+def advance(wr, wi, omega, cr, ci, dyr, dyi, ws_r, ws_i, kn, a, b, f0, f1, alpha, dt, t_s, i0, i_end,
             paper, closing, sgn, k2, can_event, tol, hmin,
             wre, wim, x0, x1, out, s_i0, s_every):
     """Step the state from time t_s (s) along the grid t_i = i dt, i = i0..i_end, to the first event.
@@ -190,7 +256,9 @@ def advance(wr, wi, omega, cr, ci, dyr, dyi, ws_r, ws_i, a, b, f0, f1, alpha, dt
     wr0 = wr.copy()
     wi0 = wi.copy()
     tp = t_s
-    fp, dp = 0.0, 0.0
+    f, d = _sums(wr, wi, a, b)          # exact values at t_s (amplitudes given there)
+    p = np.exp(alpha * t_s)
+    fp, dp = sgn * (f0 + f1 * p + f), sgn * (f1 * alpha * p + d)
     peak = -np.inf
     t_armed = -1.0
     n_out = out.shape[0]
@@ -209,16 +277,16 @@ def advance(wr, wi, omega, cr, ci, dyr, dyi, ws_r, ws_i, a, b, f0, f1, alpha, dt
                 if i >= s_i0 and (i - s_i0) % s_every == 0 and (i - s_i0) // s_every < n_out:
                     _sample(wr, wi, wre, wim, x0, x1, p, out, (i - s_i0) // s_every)  # pre-event state
                 return EVENT_FOUND, t, i, peak, sgn, t_armed
-        elif can_event and (i == i0 or fi <= 0.0 or not _excluded(fp, dp, fi, di, t - tp, k2)):
+        elif can_event and (fi <= 0.0 or not _excluded(fp, dp, fi, di, t - tp, k2)):
             bl_r = wr * cr + wi * ci      # amplitudes one step back (analytic continuation)
             bl_i = wi * cr - wr * ci
             tl = t - dt
             pl = np.exp(alpha * tl)
             fl, dl = _sums(bl_r, bl_i, a, b)
             fl, dl = sgn * (f0 + f1 * pl + fl), sgn * (f1 * alpha * pl + dl)
-            tmin = _align(tp, tl, dt, dyr.shape[0])
+            tmin = _start_point(tp, fp, dp, k2, tl, dt, dyr.shape[0]) if i == i0 else tl
             tr = first_root_dyadic(bl_r, bl_i, dyr, dyi, a, b, f0, f1, alpha, sgn, k2, tl, dt, tmin,
-                                   fl, dl, fi, di, ws_r, ws_i)
+                                   fl, dl, fi, di, ws_r, ws_i, omega, kn, tol)
             if tr >= 0.0 and sgn > 0:
                 return EVENT_FOUND, tr, i, peak, sgn, t_armed
             if tr >= 0.0:  # disarmed search: f has become positive at tr; look on for f <= 0
@@ -228,7 +296,7 @@ def advance(wr, wi, omega, cr, ci, dyr, dyi, ws_r, ws_i, a, b, f0, f1, alpha, dt
                 tmin = _align(tr + hmin, tl, dt, dyr.shape[0])
                 if tmin < t:
                     tr2 = first_root_dyadic(bl_r, bl_i, dyr, dyi, a, b, f0, f1, alpha, sgn, k2, tl, dt, tmin,
-                                            fl, dl, fi, di, ws_r, ws_i)
+                                            fl, dl, fi, di, ws_r, ws_i, omega, kn, tol)
                     if tr2 >= 0.0:
                         return EVENT_FOUND, tr2, i, peak, sgn, t_armed
         if i >= s_i0 and (i - s_i0) % s_every == 0:

@@ -20,7 +20,7 @@ from .lame import contact_pressure_coefficients
 from .modal_model import QUANTITIES, ModalModel, State
 
 IMPACT, SEPARATION = 1, 2
-EVENT_TOL_S = 5e-13       # width of the last bracket of an event time (s); the secant inside is far tighter
+EVENT_TOL_S = 5e-13       # event time tolerance (s): last bisection bracket, or the Newton step
 MIN_SUBSTEP_S = 1e-12     # smallest interval the certified search subdivides (s)
 ARM_GUARD_PERIODS = 4     # disarmed search lasts at most this many periods of the top mode
 
@@ -112,6 +112,8 @@ def _packed_states(model: ModalModel, dt, quantities):
         a1u=np.array([st.a1_u for st in sts], dtype=float),
         cr=np.cos(omega * dt), ci=np.sin(omega * dt), dyr=np.cos(ang), dyi=np.sin(ang),
         ws_r=np.empty((levels + 2, M)), ws_i=np.empty((levels + 2, M)),
+        # first bisection level at which a Taylor rotation (|omega s| <= 0.01) closes a bracket by Newton
+        kn=np.array([min(levels, max(0, int(np.ceil(np.log2(dt * st.omega.max() / 0.01))))) for st in sts]),
         a=W[:, 0, :].copy(), b=-W[:, 0, :] * omega,
         guard_s=np.array([ARM_GUARD_PERIODS * 2 * np.pi / st.omega.max() for st in sts]),
         wre=np.array([x[0] for x in samp]), wim=np.array([x[1] for x in samp]),
@@ -175,7 +177,7 @@ def run(model: ModalModel, t_end: float, n: int = 100, detection: str = "refined
     p_hi, p_lo = max(1.0, np.exp(alpha * t_end)), min(1.0, np.exp(alpha * t_end))
     n_ev, code, t_stop = event_loop.run_loop(
         pk["Ms"], model.n_modes, pk["omega"], pk["part"], pk["W"], pk["X0"], pk["X1"], pk["a1u"],
-        pk["cr"], pk["ci"], pk["dyr"], pk["dyi"], pk["ws_r"], pk["ws_i"], pk["a"], pk["b"], pk["guard_s"],
+        pk["cr"], pk["ci"], pk["dyr"], pk["dyi"], pk["ws_r"], pk["ws_i"], pk["kn"], pk["a"], pk["b"], pk["guard_s"],
         pk["wre"], pk["wim"], pk["x0s"], pk["x1s"], out, s_i0, series.every,
         P_IT, P_OT, np.ascontiguousarray(P_IT.T), np.ascontiguousarray(P_OT.T), _transition_vectors(model),
         model.p0, alpha, model.delta, kp, kd, geo.a1, geo.b1, mat.rho, dt, i_end, detection == "paper",

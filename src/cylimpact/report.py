@@ -290,3 +290,39 @@ def cluster_rule_sensitivity(runs: list, t_ref: float, fractions=(0.02, 0.05, 0.
         df = cluster_count_vs_parameter(ti, ts, np.nan_to_num(pk), (0.0, t1), t_ref, fractions)
         cols[f"De={float(run['params']['delta_e']):g}, N={int(run['params']['N'])}"] = df.n_clusters.to_numpy()
     return pd.DataFrame({"gap_fraction": list(fractions), **cols})
+
+
+def intermittency_claim(counts: pd.DataFrame | None) -> dict:
+    """Bursts of impacts interrupting the free oscillation near De = 2.725 become rarer as De grows:
+    N_i (impacts in the run) should fall with De across the Fig 11 clearances."""
+    if counts is None or counts.empty:
+        return _row("I1", "intermittency near De = 2.725: bursts more frequent as De decreases", None, None, "", None, "Fig 11")
+    c = counts.sort_values("delta_e")
+    trend = float(np.corrcoef(c.delta_e, c.N_i)[0, 1]) if len(c) > 2 else np.nan
+    note = ", ".join(f"De={r.delta_e:g}: {r.N_i}" for r in c.itertuples())
+    return _row("I1", "intermittency near De = 2.725: bursts of impacts more frequent as De decreases "
+                "(correlation of N_i with De)", None, trend, "1", None, "Fig 11 sweep (counts.csv)",
+                f"impacts per run: {note}; the bursts themselves: Fig 11", verdict="agrees" if trend < -0.5 else "disagrees")
+
+
+WHY = {
+    "S1": "f1 is set by the share of time in contact, which depends on how much energy the scheme keeps "
+          "(refined loses ~0.5 J/m per 50 ms, the paper's grid gains); the paper's window is not stated",
+    "S4": "resolution-limited in both: the paper's value matches a ~7 ms window",
+    "C2": "the exact event search resolves contacts shorter than the paper's 0.8 us step (4 of the 25 here)",
+    "C4": "panel (d) (De = 1.9, our choice: the caption omits it) has fewer contacts in our 12 ms window",
+    "C5": "our clusters at De >= 1.8 still hold ~3 contacts each; the paper's grid merges or misses short ones",
+    "C6": "the median level above 3 kHz grows with N here: more modes carry more ringing after each impact",
+    "D1": "long runs are numerically damped in refined mode (energy audit); the paper's sampling and "
+          "scaling region are not stated",
+    "F5": "the second root (6753.9 Hz) has a small amplitude at b1; the paper may have meant 3 or another radius",
+}
+
+
+def add_reasons(table: pd.DataFrame) -> pd.DataFrame:
+    """Append the known reason to the note of each disagreement."""
+    t = table.copy()
+    for i, r in t.iterrows():
+        if r.verdict == "disagrees" and r.id in WHY:
+            t.at[i, "note"] = (r.note + "; " if r.note else "") + "why: " + WHY[r.id]
+    return t

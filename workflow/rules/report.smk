@@ -2,7 +2,7 @@
 
 TARGETS.append(["results/report/report.md", "results/report/claims.csv"])
 
-REPORT_FIGS = [f for f in ("fig02", "fig04", "fig05", "fig07", "fig10", "fig14") if f in config["figures"]]
+REPORT_FIGS = [f for f in ("fig02", "fig04", "fig05", "fig07", "fig10", "fig11", "fig14") if f in config["figures"]]
 
 
 rule report:

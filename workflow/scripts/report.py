@@ -42,7 +42,8 @@ with open(sm.log[0], "w") as log:
     rows += report.sweep_claims(first("fig05", "counts", "coarse"), first("fig07", "peaks"),
                                 [df for _, df, _, _ in tables("fig02", "counts")])
     rows += report.dimension_claims(first("fig14", "dimension"))
-    table = pd.DataFrame(rows)
+    rows.append(report.intermittency_claim(first("fig11", "counts")))
+    table = report.add_reasons(pd.DataFrame(rows))
     write_csv(table[["id", "claim", "paper_value", "our_value", "unit", "tolerance", "verdict"]], sm.output.csv)
     extra = []
     for title, path in (("Speed against error", "results/benchmarks/speed_vs_error.csv"),

@@ -17,7 +17,7 @@ NEEDS = {
     "fig08": ("series", "counts"),
     "fig09": ("series",),
     "fig10": ("spectra",),
-    "fig11": ("series",),
+    "fig11": ("series", "counts"),
     "fig12": ("series",),
     "fig13": ("series",),
     "fig14": ("dimension",),

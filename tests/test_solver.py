@@ -15,7 +15,6 @@ file well under a minute and a half on a 2-core machine.
 
 from __future__ import annotations
 
-import warnings
 from functools import lru_cache
 
 import numpy as np

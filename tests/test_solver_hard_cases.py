@@ -14,7 +14,7 @@ from scipy.optimize import brentq, minimize_scalar
 from cylimpact import simulate
 from cylimpact.simulate import ChatterWarning
 
-from test_solver import A1, B1, B2, C, P0, SCALE, SingleCylinder, eigen, lame_AB, run
+from test_solver import A1, B1, C, P0, SCALE, SingleCylinder, eigen, lame_AB, run
 
 
 def _finite(res):

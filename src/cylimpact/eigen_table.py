@@ -10,10 +10,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import h5py
 import numpy as np
 
-from . import __version__
 from .lame import unit_fields
 from .material import CYLINDERS, Geometry, Material
 from .modes import mode_values, normalisation, wavenumbers

@@ -294,3 +294,19 @@ def draw_embeddings(ctx, fig_no, rotated):
                  + caption(spec, f"t = {spec['series'].get('t0_ms', 0)}–{spec['t_end_ms']} ms"),
                  fontsize=8)
     return fig
+
+
+def spectrum_inputs(ctx, sort_by):
+    """What a spectrum figure reads: (options, quantity, f_max, sweep id, spec, spectra, peaks, runs).
+
+    runs: the run indices having a spectrum of the quantity, sorted by the attribute `sort_by`
+    ('N' or 'delta_e'); options: quantity (default Ue2), f_max_hz (default 20 kHz)."""
+    opt = ctx.entry.get("options") or {}
+    q = opt.get("quantity", "Ue2")
+    f_max = float(opt.get("f_max_hz", 20000.0))
+    sid = ctx.order[0]
+    sp = ctx.spectra(sid)
+    runs = sorted({k for (k, qq) in sp if qq == q}, key=lambda k: (float(sp[(k, q)][2][sort_by]), k))
+    if not runs:
+        raise ValueError(f"{ctx.name}: no {q} spectra in sweep {sid}")
+    return opt, q, f_max, sid, ctx.sweeps[sid], sp, ctx.table(sid, "peaks"), runs

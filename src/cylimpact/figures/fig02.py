@@ -22,7 +22,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from .series_helpers import (UE1_COLOR, UE2_COLOR, all_runs, caption_lines, cluster_rule_text, count_text,
+from .series_helpers import (UE1_COLOR, UE2_COLOR, all_runs, cluster_rule_text, count_text,
                              counts_row, fill_p2e, headroom, line, mark_stop, ms, run_params, shade_clusters,
                              status_note)
 from .style import UNITS

@@ -13,7 +13,6 @@ Options (``figures.fig05.options``): none.
 from __future__ import annotations
 
 import matplotlib.pyplot as plt
-import numpy as np
 
 from .analysis_helpers import NOT_COMPLETE_STYLE
 from .style import caption

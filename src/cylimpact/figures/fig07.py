@@ -27,6 +27,7 @@ import numpy as np
 from matplotlib.ticker import FuncFormatter, LogLocator
 
 from .analysis_helpers import band_median, display_band, log_limits, mark_base_freqs
+from .analysis_helpers import spectrum_inputs
 from .style import UNITS, caption
 
 AMP_UNIT = {"Ue1": "m$^3$/N", "Ue2": "m$^3$/N", "P2e": "–"}
@@ -34,16 +35,7 @@ QNAME = {"Ue1": "$U_{e1}$", "Ue2": "$U_{e2}$", "P2e": "$P_{2e}$"}
 
 
 def draw(ctx):
-    opt = ctx.entry.get("options") or {}
-    q = opt.get("quantity", "Ue2")
-    f_max = float(opt.get("f_max_hz", 20000.0))
-    sid = ctx.order[0]
-    spec = ctx.sweeps[sid]
-    sp = ctx.spectra(sid)
-    pk = ctx.table(sid, "peaks")
-    runs = sorted({k for (k, qq) in sp if qq == q}, key=lambda k: (int(sp[(k, q)][2]["N"]), k))
-    if not runs:
-        raise ValueError(f"fig07: no {q} spectra in sweep {sid}")
+    opt, q, f_max, sid, spec, sp, pk, runs = spectrum_inputs(ctx, "N")
     n = len(runs)
     fig = plt.figure(figsize=(10, 1.2 + 2.0 * n))
     gs = fig.add_gridspec(n, 2, width_ratios=[3.2, 1], hspace=0.12, wspace=0.28)

@@ -30,22 +30,14 @@ import numpy as np
 
 from .analysis_helpers import (display_band, f1_f2, label_peaks, log_limits, mark_base_freqs, name_tolerance,
                                peak_names)
+from .analysis_helpers import spectrum_inputs
 from .style import UNITS, caption
 
 QNAME = {"Ue1": "$U_{e1}$", "Ue2": "$U_{e2}$"}
 
 
 def draw(ctx):
-    opt = ctx.entry.get("options") or {}
-    q = opt.get("quantity", "Ue2")
-    f_max = float(opt.get("f_max_hz", 20000.0))
-    sid = ctx.order[0]
-    spec = ctx.sweeps[sid]
-    sp = ctx.spectra(sid)
-    pk = ctx.table(sid, "peaks")
-    runs = sorted({k for (k, qq) in sp if qq == q}, key=lambda k: (float(sp[(k, q)][2]["delta_e"]), k))
-    if not runs:
-        raise ValueError(f"fig10: no {q} spectra in sweep {sid}")
+    opt, q, f_max, sid, spec, sp, pk, runs = spectrum_inputs(ctx, "delta_e")
     n = len(runs)
     fig, axes = plt.subplots(n, 1, figsize=(9, 1.3 + 2.1 * n), sharex=True, squeeze=False)
     axes = axes[:, 0]

@@ -1,3 +1,5 @@
+import sys
+
 # Benchmarks and the convergence study: `snakemake benchmarks` (not part of `all`: they take
 # several minutes and their wall times are only meaningful on an otherwise idle machine).
 # The report shows their tables when they exist.
@@ -29,8 +31,10 @@ rule benchmark:
     resources:
         mem_mb=4000,
         runtime=30,
+    params:
+        python=sys.executable,  # the interpreter running Snakemake (the one cylimpact is installed in)
     shell:
-        "python {input.script} > {log} 2>&1"
+        "{params.python} {input.script} > {log} 2>&1"
 
 
 rule benchmarks:

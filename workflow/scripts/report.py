@@ -74,18 +74,21 @@ with open(sm.log[0], "w") as log:
                      if len(etab) else "no energy data"))
     from cylimpact.analysis_pipeline import reference_period
 
-    sens = []
+    sens = None
     for fig in ("fig02", "fig08"):
         for lab, _, ctx, sid in tables(fig, "counts"):
-            sens += ctx.runs(sid, series=False)
-    if sens:
-        t_ref = reference_period(main, cfg["material"])
+            spec = ctx.sweeps[sid]
+            t_ref = reference_period(spec["radii"], cfg["material"])  # each geometry its own 1/f_T
+            part = report.cluster_rule_sensitivity(ctx.runs(sid, series=False), t_ref)
+            part.columns = ["gap_fraction"] + [f"{spec['geometry']}, {c}" for c in part.columns[1:]]
+            sens = part if sens is None else sens.merge(part, on="gap_fraction")
+    if sens is not None:
         extra.insert(1, ("How N_c depends on the cluster rule",
-                         f"N_c against `analysis.cluster_gap_fraction` (threshold on the free flight between "
-                         f"contacts, in units of 1/f_T = {t_ref * 1e3:.3f} ms; the config uses "
+                         "N_c against `analysis.cluster_gap_fraction` (threshold on the free flight between "
+                         "contacts, in units of each geometry's 1/f_T; the config uses "
                          f"{cfg['analysis']['cluster_gap_fraction']}) for the runs of Figs 2 and 8 "
                          "([reproduction notes A13](../../docs/reproduction-notes.md)).\n\n"
-                         + report.md_table(report.cluster_rule_sensitivity(sens, t_ref), floatfmt="{:g}")))
+                         + report.md_table(sens, floatfmt="{:g}")))
     figs = [Path(p).name for p in sm.input.figures if p.endswith(".png")]
     write_text(report.markdown(table, figs, extra), sm.output.md)
     print(table.to_string(), file=log)

@@ -101,25 +101,59 @@ def _modes_at(tab, r):
 def test_cross_projections_against_quadrature(eig):
     """<inner mode, total mode> and <outer mode, total mode> by quadrature, incl. near-degenerate pairs.
 
-    Entries are O(1) (max ~0.7).  For a pair whose wave numbers nearly coincide the entry is a ratio
-    of two small numbers; its relative sensitivity to the double-precision roots themselves is
-    ~8 eps l / |k - l| (2e-9 at |k - l| = 1e-3; errors of both roots and both evaluations), so that
-    is the tolerance where it exceeds 1e-9 (measured: 2.5e-9 at |k - l| = 1e-3, N = 400).
+    Entries are O(1) (max ~0.7).  Near-degenerate pairs (wave numbers within 1e-2) are checked
+    separately against a 40-digit recomputation below.  Entries below 1e-4 are compared in
+    absolute terms (quadrature round-off, ~1e-13).
     """
-    eps = np.finfo(float).eps
     for sub, P in (("inner", eig.cross_inner_to_total), ("outer", eig.cross_outer_to_total)):
         tab = eig.table(sub)
         r, w = gauss_legendre_nodes(tab.a, tab.b, 800, 24)
         Q = quad_inner_product(_modes_at(eig.total, r), _modes_at(tab, r), r, w)
         err = np.abs(P - Q)
-        gap = np.abs(tab.wavenumber[None, :] - eig.total.wavenumber[:, None])
-        near = gap < 1e-2
+        near = np.abs(tab.wavenumber[None, :] - eig.total.wavenumber[:, None]) < 1e-2
         assert near.sum() > 50
-        cond = np.maximum(1e-9, 8 * eps * eig.total.wavenumber[:, None] / gap)
-        assert np.all(err <= 5e-13 + cond * np.abs(Q)), sub  # 5e-13: quadrature round-off
-        assert np.all(err[near] <= cond[near] * np.abs(Q[near])), sub
-        well = gap > 10.0
-        assert (err[well & (np.abs(Q) > 1e-4)] / np.abs(Q[well & (np.abs(Q) > 1e-4)])).max() <= 1e-9
+        assert err.max() <= 5e-13, (sub, err.max())
+        big = np.abs(Q) > 1e-4
+        assert (err[big] / np.abs(Q[big])).max() <= 1e-9, (sub, (err[big] / np.abs(Q[big])).max())
+        assert (err[near] / np.abs(Q[near])).max() <= 1e-9, sub  # integrated in the table too: see mpmath test
+
+
+def test_near_degenerate_cross_projections_against_mpmath(eig):
+    """The nearest inner/total and outer/total pairs: exact roots (findroot, 40 digits) and Green's
+    identity evaluated in 40-digit arithmetic (exact there) against the table's entries."""
+    mp.mp.dps = 40
+    beta, M2 = mp.mpf(2) / 3, 3 * mp.mpf(8e10)
+    # the radii exactly as the doubles the code uses (a decimal 0.2 moves a root by ~1e-13, i.e.
+    # a near-degenerate entry by ~1e-10: the entries are that sensitive to the geometry itself)
+    a1, b1, b2 = mp.mpf(0.2), mp.mpf(0.4), mp.mpf(0.6)
+
+    def M(z, k, r):
+        f = mp.besselj if z == "J" else mp.bessely
+        return k * f(0, k * r) - beta * f(1, k * r) / r
+
+    def eps1(k, r, a):
+        return M("Y", k, a) * mp.besselj(1, k * r) - M("J", k, a) * mp.bessely(1, k * r)
+
+    def deps1(k, r, a):
+        x = k * r
+        return (M("Y", k, a) * (mp.besselj(0, x) - mp.besselj(1, x) / x)
+                - M("J", k, a) * (mp.bessely(0, x) - mp.bessely(1, x) / x))
+
+    def norm(k, a, b):  # Lommel's integral, sign U(a) > 0
+        L = lambda r: r * r / 2 * (deps1(k, r, a) ** 2 + (1 - 1 / (k * r) ** 2) * eps1(k, r, a) ** 2)
+        return mp.sign(eps1(k, a, a)) / mp.sqrt(2 * mp.pi * (L(b) - L(a)))
+
+    for sub, P, (ta, tb), sign in (("inner", eig.cross_inner_to_total, (a1, b1), 1),
+                                   ("outer", eig.cross_outer_to_total, (b1, b2), -1)):
+        tab = eig.table(sub)
+        gap = np.abs(tab.wavenumber[None, :] - eig.total.wavenumber[:, None])
+        for flat in np.argsort(gap, axis=None)[:3]:
+            j, i = np.unravel_index(flat, gap.shape)
+            k = _mp_root(tab.wavenumber[i], float(ta), float(tb))
+            l = _mp_root(eig.total.wavenumber[j], 0.2, 0.6)
+            sig_v = M2 * (M("Y", l, a1) * M("J", l, b1) - M("J", l, a1) * M("Y", l, b1))
+            truth = sign * 2 * mp.pi * b1 * norm(k, ta, tb) * eps1(k, b1, ta) * norm(l, a1, b2) * sig_v / (M2 * (k**2 - l**2))
+            assert abs((mp.mpf(P[j, i]) - truth) / truth) <= 1e-12, (sub, i, j, float(gap[j, i]))
 
 
 def _piecewise_field(coef, r):

@@ -14,7 +14,7 @@ import numpy as np
 
 from .lame import unit_fields
 from .material import CYLINDERS, Geometry, Material
-from .modes import mode_values, normalisation, wavenumbers
+from .modes import mode_shapes, mode_values, normalisation, wavenumbers
 from .projections import lame_onto_modes, modes_onto_modes
 
 UNITS = {
@@ -85,14 +85,45 @@ def _field_projection(coef, tab: CylinderTable, geo: Geometry, mat: Material) ->
     return inner_piece() + outer_piece()
 
 
+NEAR_DEGENERATE = 0.1  # 1/m: pairs closer than this are integrated instead of using Green's identity
+
+
 def _cross(sub: CylinderTable, tot: CylinderTable, geo: Geometry, mat: Material) -> np.ndarray:
-    """P[j, i] = <U_i of sub, V_j of total> over sub's domain."""
+    """P[j, i] = <U_i of sub, V_j of total> over sub's domain.
+
+    Green's identity (projections.modes_onto_modes) except for near-degenerate pairs: there it is a
+    ratio of two small numbers whose relative error is ~1e-12 / |k - l| even with exact arithmetic
+    at the double-precision roots, so those entries are integrated by Gauss-Legendre quadrature
+    (well conditioned: error ~1e-15 against a 40-digit recomputation)."""
     zs, zt = np.zeros_like(sub.wavenumber), np.zeros_like(tot.wavenumber)
     if sub.name == "inner":  # r0 = a1 (both free), r1 = b1
         args = (sub.U_a, zs, sub.U_b, zs, tot.U_a, zt, tot.U_b1, tot.sigma_b1)
     else:  # r0 = b1, r1 = b2 (both free)
         args = (sub.U_a, zs, sub.U_b, zs, tot.U_b1, tot.sigma_b1, tot.U_b, zt)
-    return modes_onto_modes(sub.wavenumber, tot.wavenumber, sub.a, sub.b, *args, mat)
+    P = modes_onto_modes(sub.wavenumber, tot.wavenumber, sub.a, sub.b, *args, mat)
+    jj, ii = np.nonzero(np.abs(sub.wavenumber[None, :] - tot.wavenumber[:, None]) < NEAR_DEGENERATE)
+    if ii.size:
+        P[jj, ii] = _quadrature_pairs(sub, tot, ii, jj, mat)
+    return P
+
+
+def _quadrature_pairs(sub: CylinderTable, tot: CylinderTable, ii, jj, mat: Material, chunk=64) -> np.ndarray:
+    """<U_i, V_j> over sub's domain for the listed pairs, by composite Gauss-Legendre quadrature
+    (16 nodes per half wave of the fastest mode involved), in chunks of pairs to bound memory."""
+    k_max = max(sub.wavenumber[ii].max(), tot.wavenumber[jj].max())
+    n_panels = int(np.ceil(k_max * (sub.b - sub.a) / np.pi)) + 8
+    x, w = np.polynomial.legendre.leggauss(16)
+    edges = np.linspace(sub.a, sub.b, n_panels + 1)
+    half, mid = 0.5 * np.diff(edges), 0.5 * (edges[1:] + edges[:-1])
+    r = (mid[:, None] + half[:, None] * x[None, :]).ravel()
+    wr = (half[:, None] * w[None, :]).ravel() * r * 2.0 * np.pi
+    out = np.empty(ii.size)
+    for c in range(0, ii.size, chunk):
+        i, j = ii[c:c + chunk], jj[c:c + chunk]
+        U = mode_shapes(sub.wavenumber[i], sub.norm_constant[i], sub.a, r, mat)
+        V = mode_shapes(tot.wavenumber[j], tot.norm_constant[j], tot.a, r, mat)
+        out[c:c + chunk] = (U * V) @ wr
+    return out
 
 
 def build_eigen_set(geo: Geometry, n_modes: int, mat: Material | None = None) -> EigenSet:

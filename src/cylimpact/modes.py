@@ -105,3 +105,12 @@ def mode_values(k, A, a, r, mat: Material):
     U = A * (ca * special.j1(k * r) - cb * special.y1(k * r))
     S = A * mat.modulus * (ca * m_function("J", k, r, mat.beta) - cb * m_function("Y", k, r, mat.beta))
     return (U[:, 0], S[:, 0]) if U.shape[1] == 1 else (U, S)
+
+
+
+def mode_shapes(k, A, a, r, mat: Material):
+    """U_m(r) (1/m) of modes (k, A) at radii r, shape (len(k), len(r)); displacement only."""
+    k = np.asarray(k, float)[:, None]
+    ca, cb = m_function("Y", k, a, mat.beta), m_function("J", k, a, mat.beta)
+    x = k * np.asarray(r, float)[None, :]
+    return np.asarray(A, float)[:, None] * (ca * special.j1(x) - cb * special.y1(x))

@@ -82,12 +82,18 @@ def reference(tmp_path_factory):
     return wf
 
 
-def test_two_runs_are_bit_identical(reference, tmp_path):
-    other = _workflow(tmp_path / "again", _tiny_config())
-    _run(other)
-    a, b = _outputs(reference), _outputs(other)
+def test_two_ci_config_runs_are_bit_identical(tmp_path):
+    """Two complete runs of config/ci.yaml (every figure and the report) give the same datasets
+    (every HDF5 dataset and attribute, every CSV), wall times and version attributes aside."""
+    outs = []
+    for name in ("first", "second"):
+        wf = copy_workflow(tmp_path / name)
+        proc = run_snakemake(wf, "--cores", "2", "--configfile", "config/ci.yaml", timeout=600)
+        assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+        outs.append(_outputs(wf))
+    a, b = outs
     assert sorted(a) == sorted(b)
-    assert any(k.endswith(".h5") for k in a) and any(k.endswith(".csv") for k in a)
+    assert sum(k.endswith(".h5") for k in a) > 20 and any(k.endswith("claims.csv") for k in a)
     for key in a:
         assert a[key] == b[key], key
 

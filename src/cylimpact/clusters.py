@@ -3,7 +3,7 @@
 A *contact* k starts at ``impact_times[k]`` and ends at ``separation_times[k]``
 (NaN: still in contact when the record ends).  The paper never states how it
 groups sub-impacts into clusters; the rule used here (see
-docs/_fragments/analysis-decisions.md) is the *free-flight-gap rule*:
+docs/methods/analysis-decisions.md) is the *free-flight-gap rule*:
 
     contacts k and k+1 belong to the same cluster  <=>
     impact_times[k+1] - separation_times[k] < gap_fraction * t_ref

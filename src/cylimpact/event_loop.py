@@ -10,6 +10,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from . import numba_cache  # noqa: F401  (cache directory keyed by the kernels' source, before any @njit)
+
 from .kernel import EVENT_NONE, advance
 
 SEP, CON = 0, 1

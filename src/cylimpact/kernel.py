@@ -12,6 +12,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from . import numba_cache  # noqa: F401  (cache directory keyed by the kernels' source, before any @njit)
+
 
 RESYNC = 1024          # steps between exact re-evaluations of the rotation recurrence
 EVENT_NONE, EVENT_FOUND, EVENT_ARMED = 0, 1, 2
@@ -19,7 +21,10 @@ EVENT_NONE, EVENT_FOUND, EVENT_ARMED = 0, 1, 2
 
 @njit(cache=True, fastmath=True)
 def rotate_and_event(wr, wi, cr, ci, a, b):
-    """Advance w by (cr + i ci) in place; return (Re sum a w, sum b Im w) after the step."""
+    """Advance w by (cr + i ci) in place; return (Re sum a w, sum b Im w) after the step.
+
+    The same arithmetic as _eval_rotated, kept separate on purpose: calling that with dst = src
+    makes LLVM assume aliasing and drop SIMD (measured 0.45 -> 1.19 ns per mode-step)."""
     f = 0.0
     d = 0.0
     for j in range(wr.shape[0]):

@@ -1,7 +1,7 @@
 """Driver of the modal solver: one run of one clearance through every impact and separation.
 
 Between events the motion is exact (kernel.advance); at each event the field is projected onto
-the new basis (transitions).  Two detection modes (docs/reproduction-notes.md):
+the new basis (event_loop._project).  Two detection modes (docs/reproduction-notes.md):
   'refined' - each event located by root finding to <= 1e-12 s, with a curvature bound that
               certifies no zero of the event function is missed between grid points;
   'paper'   - the event is put at the first grid point where its condition holds.

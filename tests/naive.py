@@ -47,3 +47,21 @@ def lame_sigma(A, B, r, lam, mu):
     """sigma_r from the definition (lam + 2 mu) u' + lam u / r."""
     du = A - B / r**2
     return (lam + 2 * mu) * du + lam * lame_u(A, B, r) / r
+
+
+def first_root_dense(f, t0, t1, samples=200_001):
+    """First t in (t0, t1] with f(t) <= 0 by dense sampling plus brentq, or None.
+
+    f is a vectorised function of time; a zero narrower than (t1 - t0) / samples can be missed,
+    so callers build cases whose dips are wider than that."""
+    from scipy.optimize import brentq
+
+    t = np.linspace(t0, t1, samples)
+    v = f(t)
+    hit = np.nonzero(v[1:] <= 0.0)[0]
+    if hit.size == 0:
+        return None
+    k = hit[0] + 1
+    if v[k] == 0.0:
+        return t[k]
+    return brentq(f, t[k - 1], t[k], xtol=1e-16, rtol=4 * np.finfo(float).eps)

@@ -12,7 +12,7 @@ from numba import njit
 
 from . import numba_cache  # noqa: F401  (cache directory keyed by the kernels' source, before any @njit)
 
-from .kernel import EVENT_NONE, advance
+from .kernel import EVENT_NONE, advance, rotate_in_place
 
 SEP, CON = 0, 1
 
@@ -56,36 +56,39 @@ def _to_w(s, M, omega, part, q, qd, P, alpha, wr, wi):
 
 
 @njit(cache=True)
-def _project(s, N, q, qd, qn, qdn, PIT, POT, PITt, POTt, vecs, p1, p1dot, delta):
+def _project(s, N, q, qd, qn, qdn, PIT, POT, vecs, p1, p1dot, delta, QA, QB, RA, RB):
     """Impact (s = SEP -> CON) or separation (s = CON -> SEP) projection of (q, qdot).
 
-    Displacements and velocities are projected together (one matrix-matrix product per matrix)."""
+    Displacements and velocities are projected together (one matrix-matrix product per matrix);
+    a separation applies the transposes (BLAS reads the same matrices, so two N x N matrices stay
+    in cache instead of four).  QA, QB, RA, RB: (N, 2) scratch."""
     if s == SEP:
-        QI, QO = np.empty((N, 2)), np.empty((N, 2))
-        QI[:, 0], QI[:, 1] = q[:N], qd[:N]
-        QO[:, 0], QO[:, 1] = q[N:2 * N], qd[N:2 * N]
-        R = PIT @ QI + POT @ QO
-        qn[:N] = R[:, 0] + p1 * vecs[0] - delta * vecs[1]
-        qdn[:N] = R[:, 1] + p1dot * vecs[0]
+        QA[:, 0], QA[:, 1] = q[:N], qd[:N]
+        QB[:, 0], QB[:, 1] = q[N:2 * N], qd[N:2 * N]
+        np.dot(PIT, QA, RA)
+        np.dot(POT, QB, RB)
+        qn[:N] = RA[:, 0] + RB[:, 0] + p1 * vecs[0] - delta * vecs[1]
+        qdn[:N] = RA[:, 1] + RB[:, 1] + p1dot * vecs[0]
     else:
-        QT = np.empty((N, 2))
-        QT[:, 0], QT[:, 1] = q[:N], qd[:N]
-        RI = PITt @ QT
-        RO = POTt @ QT
-        qn[:N] = RI[:, 0] + p1 * vecs[2] + delta * vecs[3]
-        qdn[:N] = RI[:, 1] + p1dot * vecs[2]
-        qn[N:2 * N] = RO[:, 0] + p1 * vecs[4] + delta * vecs[5]
-        qdn[N:2 * N] = RO[:, 1] + p1dot * vecs[4]
+        QA[:, 0], QA[:, 1] = q[:N], qd[:N]
+        np.dot(PIT.T, QA, RA)
+        np.dot(POT.T, QA, RB)
+        qn[:N] = RA[:, 0] + p1 * vecs[2] + delta * vecs[3]
+        qdn[:N] = RA[:, 1] + p1dot * vecs[2]
+        qn[N:2 * N] = RB[:, 0] + p1 * vecs[4] + delta * vecs[5]
+        qdn[N:2 * N] = RB[:, 1] + p1dot * vecs[4]
 
 
 @njit(cache=True)
-def run_loop(Ms, N, omega, part, W, X0, X1, a1u, cr, ci, dyr, dyi, ws_r, ws_i, kn, a, b, guard_s,
+def run_loop(Ms, N, omega, part, W, X0, X1, a1u, cr, ci, dyr, dyi, work, kn, a, b, guard_s,
              wre, wim, x0s, x1s, out, s_i0, s_every,
-             PIT, POT, PITt, POTt, vecs,
+             PIT, POT, vecs,
              p0, alpha, delta, kp, kd, a1, b1, rho, dt, i_end, paper, closing, tol, hmin,
              p_hi, p_lo, max_rate, i_quiet, s, wr, wi,
              ev_t, ev_kind, ev_u1, ev_u2, ev_peak, ev_eb, ev_ea, ev_arm, ev_forced):
     """Run from t = 0 (state s, amplitudes wr + i wi) to i_end dt; fill the event arrays.
+
+    work: kernel.make_workspace(levels, Mmax), shared by every search of the run.
 
     No event is searched before grid index i_quiet (the arrival of the load's wave front at the
     interface: the continuum interface is at rest until then, only truncation ringing moves it).
@@ -95,6 +98,7 @@ def run_loop(Ms, N, omega, part, W, X0, X1, a1u, cr, ci, dyr, dyi, ws_r, ws_i, k
     Mmax = omega.shape[1]
     q, qd = np.zeros(Mmax), np.zeros(Mmax)
     qn, qdn = np.zeros(Mmax), np.zeros(Mmax)
+    QA, QB, RA, RB = np.zeros((N, 2)), np.zeros((N, 2)), np.zeros((N, 2)), np.zeros((N, 2))
     t, i_next, n_ev, peak = 0.0, 1, 0, -np.inf
     cap = ev_t.shape[0]
     while True:
@@ -118,9 +122,9 @@ def run_loop(Ms, N, omega, part, W, X0, X1, a1u, cr, ci, dyr, dyi, ws_r, ws_i, k
             sgn, can, pap, i_lim = 1.0, False, False, min(i_end, i_quiet)
         wrv, wiv = wr[:M], wi[:M]
         code, te, ilast, pk, sgn_out, t_arm = advance(
-            wrv, wiv, om, cr[s, :M], ci[s, :M], dyr[s, :, :M], dyi[s, :, :M], ws_r[:, :M], ws_i[:, :M], kn[s],
+            wrv, wiv, om, cr[s, :M], ci[s, :M], dyr[s], dyi[s], work, kn[s],
             a[s, :M], b[s, :M], X0[s, 0], f1, alpha, dt, t, i_next, i_lim, pap, closing, sgn, k2, can,
-            tol, hmin, wre[s, :, :M], wim[s, :, :M], x0s[s], x1s[s], out, s_i0, s_every)
+            tol, hmin, wre[s], wim[s], x0s[s], x1s[s], out, s_i0, s_every)
         peak = max(peak, pk)
         forced = 0
         if code == EVENT_NONE:
@@ -131,12 +135,7 @@ def run_loop(Ms, N, omega, part, W, X0, X1, a1u, cr, ci, dyr, dyi, ws_r, ws_i, k
                 continue
             te, forced = min(t_guard, ilast * dt), 1
         # amplitudes at the event time
-        sft = te - ilast * dt
-        for j in range(M):
-            c, sn = np.cos(om[j] * sft), np.sin(om[j] * sft)
-            xr = wr[j] * c - wi[j] * sn
-            wi[j] = wr[j] * sn + wi[j] * c
-            wr[j] = xr
+        rotate_in_place(wrv, wiv, om, te - ilast * dt)
         P = np.exp(alpha * te)
         ns = CON if s == SEP else SEP
         ev_t[n_ev] = te
@@ -146,7 +145,7 @@ def run_loop(Ms, N, omega, part, W, X0, X1, a1u, cr, ci, dyr, dyi, ws_r, ws_i, k
         ev_peak[n_ev] = max(peak, 0.0) if s == CON else np.nan
         ev_eb[n_ev] = _energy(s, M, omega, part, wr, wi, P, alpha, a1u, p0, a1, b1, delta, kp, kd, rho)
         _to_q(s, M, omega, part, wr, wi, P, alpha, q, qd)
-        _project(s, N, q, qd, qn, qdn, PIT, POT, PITt, POTt, vecs, p0 * P, p0 * alpha * P, delta)
+        _project(s, N, q, qd, qn, qdn, PIT, POT, vecs, p0 * P, p0 * alpha * P, delta, QA, QB, RA, RB)
         Mn = Ms[ns]
         wr[:] = 0.0
         wi[:] = 0.0

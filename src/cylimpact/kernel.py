@@ -5,9 +5,15 @@ A state is a set of M free oscillators stored as complex amplitudes w_j = q_j - 
 quantity is X(t) = X0 + X1 P(t) + Re sum_j W_j w_j(t) with P(t) = p1(t)/p0 = exp(alpha t), and its
 rate is X1 alpha P(t) - sum_j W_j omega_j Im w_j(t).  Row 0 of the weights is the event function f
 (the gap in the separated state, the contact pressure in contact): an event is f reaching 0.
+
+Layout: arrays that hold one row per state or per workspace slot are passed whole (C-contiguous)
+with the number of modes M, and rows are taken as x[k, :M] (numba types those C-contiguous, so the
+mode loops vectorise; x[:, :M] would be typed 'A' and not).
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 from numba import njit
@@ -16,7 +22,78 @@ from . import numba_cache  # noqa: F401  (cache directory keyed by the kernels' 
 
 
 RESYNC = 1024          # steps between exact re-evaluations of the rotation recurrence
+CIS_MAX_ARG = 1.0e6    # |x| up to which cis() is accurate to 2 ulp (Cody-Waite reduction exact)
 EVENT_NONE, EVENT_FOUND, EVENT_ARMED = 0, 1, 2
+
+# pi/2 in three parts of <= 32 significant bits (fdlibm's pio2_1, pio2_2, pio2_3): q * part is
+# exact for |q| < 2^21, and pi/2 - sum(parts) = 8.5e-32.
+_PIO2_1 = 1.57079632673412561417e+00
+_PIO2_2 = 6.07710050630396597660e-11
+_PIO2_3 = 2.02226624871116645580e-21
+_TWO_OVER_PI = 0.63661977236758134308
+
+
+@njit(cache=True, inline="always")
+def cis(x):
+    """(cos x, sin x) for |x| <= CIS_MAX_ARG, branch-free so that mode loops vectorise.
+
+    Quadrant reduction r = x - q pi/2 (Cody-Waite, three parts; callers may allow FMA contraction
+    but never reassociation, which would undo the reduction), then Taylor series to r^16 / r^15 on |r| <= pi/4
+    (truncation < 1e-17).  Measured against numpy to 1.1e-16 up to |x| = 1e5 (tests/test_kernel.py).
+    """
+    q = np.floor(x * _TWO_OVER_PI + 0.5)
+    r = ((x - q * _PIO2_1) - q * _PIO2_2) - q * _PIO2_3
+    r2 = r * r
+    s = r * (1.0 + r2 * (-1.0 / 6.0 + r2 * (1.0 / 120.0 + r2 * (-1.0 / 5040.0 + r2 * (
+        1.0 / 362880.0 + r2 * (-1.0 / 39916800.0 + r2 * (1.0 / 6227020800.0 + r2 * (-1.0 / 1307674368000.0))))))))
+    c = 1.0 + r2 * (-0.5 + r2 * (1.0 / 24.0 + r2 * (-1.0 / 720.0 + r2 * (1.0 / 40320.0 + r2 * (
+        -1.0 / 3628800.0 + r2 * (1.0 / 479001600.0 + r2 * (-1.0 / 87178291200.0 + r2 / 20922789888000.0)))))))
+    iq = np.int64(q) & 3
+    swap = (iq & 1) == 1
+    sv = c if swap else s
+    cv = s if swap else c
+    return (1.0 - 2.0 * (((iq + 1) >> 1) & 1)) * cv, (1.0 - 2.0 * ((iq >> 1) & 1)) * sv
+
+
+@njit(cache=True)
+def _cis_ok(omega, s):
+    """True if |omega_j s| <= CIS_MAX_ARG for every mode (else the callers use libm's cos/sin)."""
+    top = 0.0
+    for j in range(omega.shape[0]):
+        top = max(top, omega[j])
+    return top * abs(s) <= CIS_MAX_ARG
+
+
+@njit(cache=True, fastmath={"contract"})
+def set_from_reference(wr, wi, wr0, wi0, omega, s):
+    """w = w0 exp(i omega s) (s in s): exact re-synchronisation of the recurrence."""
+    if _cis_ok(omega, s):
+        for j in range(wr.shape[0]):
+            c, sn = cis(omega[j] * s)
+            wr[j] = wr0[j] * c - wi0[j] * sn
+            wi[j] = wr0[j] * sn + wi0[j] * c
+    else:
+        for j in range(wr.shape[0]):
+            c, sn = np.cos(omega[j] * s), np.sin(omega[j] * s)
+            wr[j] = wr0[j] * c - wi0[j] * sn
+            wi[j] = wr0[j] * sn + wi0[j] * c
+
+
+@njit(cache=True, fastmath={"contract"})
+def rotate_in_place(wr, wi, omega, s):
+    """w = w exp(i omega s) in place (s in s)."""
+    if _cis_ok(omega, s):
+        for j in range(wr.shape[0]):
+            c, sn = cis(omega[j] * s)
+            xr = wr[j] * c - wi[j] * sn
+            wi[j] = wr[j] * sn + wi[j] * c
+            wr[j] = xr
+    else:
+        for j in range(wr.shape[0]):
+            c, sn = np.cos(omega[j] * s), np.sin(omega[j] * s)
+            xr = wr[j] * c - wi[j] * sn
+            wi[j] = wr[j] * sn + wi[j] * c
+            wr[j] = xr
 
 
 @njit(cache=True, fastmath=True)
@@ -38,29 +115,6 @@ def rotate_and_event(wr, wi, cr, ci, a, b):
 
 
 @njit(cache=True)
-def eval_at(wr, wi, omega, a, b, s):
-    """(Re sum a w(t+s), sum b Im w(t+s)) for amplitudes w given at t; s in s (may be < 0)."""
-    f = 0.0
-    d = 0.0
-    for j in range(wr.shape[0]):
-        c = np.cos(omega[j] * s)
-        sn = np.sin(omega[j] * s)
-        f += a[j] * (wr[j] * c - wi[j] * sn)
-        d += b[j] * (wr[j] * sn + wi[j] * c)
-    return f, d
-
-
-@njit(cache=True)
-def set_from_reference(wr, wi, wr0, wi0, omega, s):
-    """w = w0 exp(i omega s): exact re-synchronisation of the recurrence."""
-    for j in range(wr.shape[0]):
-        c = np.cos(omega[j] * s)
-        sn = np.sin(omega[j] * s)
-        wr[j] = wr0[j] * c - wi0[j] * sn
-        wi[j] = wr0[j] * sn + wi0[j] * c
-
-
-@njit(cache=True)
 def _excluded(fl, dl, fr, dr, h, k2):
     """True if f > 0 on [0, h] is certified from end values, slopes and |f''| <= k2."""
     if fl <= 0.0 or fr <= 0.0:
@@ -75,15 +129,7 @@ def _monotone(dl, dr, h, k2):
     return dl < 0.0 and dr < 0.0 and dl + 0.5 * k2 * h < 0.0 and dr + 0.5 * k2 * h < 0.0
 
 
-@njit(cache=True)
-def event_value(wr, wi, omega, a, b, t_ref, t, f0, f1, alpha, sgn):
-    """Signed event function and its rate at time t (s), amplitudes given at t_ref."""
-    p = np.exp(alpha * t)
-    f, d = eval_at(wr, wi, omega, a, b, t - t_ref)
-    return sgn * (f0 + f1 * p + f), sgn * (f1 * alpha * p + d)
-
-
-@njit(cache=True)
+@njit(cache=True, fastmath=True)
 def _eval_rotated(src_r, src_i, dst_r, dst_i, fr_, fi_, a, b):
     """dst = src * (fr_ + i fi_); return (Re sum a dst, sum b Im dst)."""
     f = 0.0
@@ -122,7 +168,7 @@ def _newton(wr, wi, omega, a, b, f0, f1, alpha, sgn, l, h, fl, dl, tol):
         if not (lo < s < hi):
             s = 0.5 * (lo + hi)
         f, d = _eval_taylor(wr, wi, omega, a, b, s)
-        p = np.exp(alpha * (l + s))
+        p = 1.0 if alpha == 0.0 else np.exp(alpha * (l + s))
         f = sgn * (f0 + f1 * p + f)
         d = sgn * (f1 * alpha * p + d)
         if f > 0.0:
@@ -136,66 +182,78 @@ def _newton(wr, wi, omega, a, b, f0, f1, alpha, sgn, l, h, fl, dl, tol):
     return l + min(max(s, lo), hi)
 
 
+def make_workspace(levels, M):
+    """Scratch arrays of the event search for dyadic depth `levels` and up to M modes.
+
+    (ws_r, ws_i): amplitude slots, (levels + 3, M); stack of sub-intervals: left ends (s), end
+    values and width (f_l, f'_l, f_r, f'_r, h), levels, slot indices; the free-slot list; (ref_r, ref_i): the
+    amplitudes at the start of a stretch between events, (M,).
+    """
+    n = levels + 3
+    return (np.empty((n, M)), np.empty((n, M)), np.empty(n), np.empty((n, 5)),
+            np.empty(n, np.int64), np.empty(n, np.int64), np.empty(n, np.int64), np.empty(M), np.empty(M))
+
+
 @njit(cache=True)
-def first_root_dyadic(wl_r, wl_i, dyr, dyi, a, b, f0, f1, alpha, sgn, k2, l, dt, tmin,
-                      fl, dl, fr, dr, ws_r, ws_i, omega, kn, tol):
+def first_root_dyadic(work, M, dyr, dyi, a, b, f0, f1, alpha, sgn, k2, l, dt, tmin,
+                      fl, dl, fr, dr, omega, kn, tol):
     """First time in (tmin, l + dt] where the signed event function reaches <= 0, or -1.0 if none.
 
-    The grid step [l, l + dt] is bisected depth first, left half first; a sub-interval is dropped
-    when the curvature bound |f''| <= k2 certifies f > 0 on it.  Midpoints are reached by one
-    complex multiply per mode with the precomputed factors dyr/dyi[k] = exp(i omega dt / 2^(k+1));
-    the last bracket (width dt / 2^K <= the event tolerance) is closed by a secant.  tmin must lie
-    on the dt / 2^K grid; sub-intervals before it are skipped (amplitudes at l may then be the
-    analytic continuation of the state before its start).  ws_r/ws_i: workspace (K + 2, M).
-    From level kn on (width small enough for a Taylor rotation), a bracket on which f is certified
-    monotone is closed by Newton instead of further bisection.
+    The amplitudes at l must be in slot 0 of the workspace (work[0][0, :M], work[1][0, :M]); slot 0
+    is only read.  The grid step [l, l + dt] is bisected depth first, left half first; a
+    sub-interval is dropped when the curvature bound |f''| <= k2 certifies f > 0 on it.  Midpoints
+    are reached by one complex multiply per mode with the precomputed factors
+    dyr/dyi[k, :M] = exp(i omega dt / 2^(k+1)); the last bracket (width dt / 2^K <= the event
+    tolerance) is closed by a secant.  tmin must lie on the dt / 2^K grid; sub-intervals before it
+    are skipped (amplitudes at l may then be the analytic continuation of the state before its
+    start).  From level kn on (width small enough for a Taylor rotation), a bracket on which f is
+    certified monotone is closed by Newton instead of further bisection.
     """
+    ws_r, ws_i, st_l, st_f, st_k, st_s, free = work[0], work[1], work[2], work[3], work[4], work[5], work[6]
     K = dyr.shape[0]
-    st_l = np.empty(K + 2)
-    st_f = np.empty((K + 2, 4))
-    st_k = np.empty(K + 2, np.int64)
-    ws_r[0, :] = wl_r
-    ws_i[0, :] = wl_i
+    nfree = 0
+    for k in range(ws_r.shape[0] - 1, 0, -1):
+        free[nfree] = k
+        nfree += 1
     st_l[0] = l
-    st_f[0, 0], st_f[0, 1], st_f[0, 2], st_f[0, 3] = fl, dl, fr, dr
+    st_f[0, 0], st_f[0, 1], st_f[0, 2], st_f[0, 3], st_f[0, 4] = fl, dl, fr, dr, dt
     st_k[0] = 0
+    st_s[0] = 0
     top = 1
     while top > 0:
         top -= 1
         l = st_l[top]
-        fl, dl, fr, dr = st_f[top, 0], st_f[top, 1], st_f[top, 2], st_f[top, 3]
-        k = st_k[top]
-        h = dt / 2.0**k
-        if l + h <= tmin:
-            continue
+        fl, dl, fr, dr, h = st_f[top, 0], st_f[top, 1], st_f[top, 2], st_f[top, 3], st_f[top, 4]
+        k, sl = st_k[top], st_s[top]
         straddle = l < tmin
-        if not straddle:
+        drop = l + h <= tmin
+        if not drop and not straddle:
             if fl <= 0.0:
                 return l
-            if _excluded(fl, dl, fr, dr, h, k2):
-                continue
-        if k >= kn and fr <= 0.0 and not straddle and _monotone(dl, dr, h, k2):
-            return _newton(ws_r[top], ws_i[top], omega, a, b, f0, f1, alpha, sgn, l, h, fl, dl, tol)
-        if k >= K:
+            drop = _excluded(fl, dl, fr, dr, h, k2)
+        if not drop and k >= kn and fr <= 0.0 and not straddle and _monotone(dl, dr, h, k2):
+            return _newton(ws_r[sl, :M], ws_i[sl, :M], omega, a, b, f0, f1, alpha, sgn, l, h, fl, dl, tol)
+        if not drop and k >= K:
             if fr <= 0.0 and not straddle:
                 return l + h * fl / (fl - fr)
-            continue  # a dip shallower than k2 h^2 / 8: below resolution
+            drop = True  # a dip shallower than k2 h^2 / 8: below resolution
+        if drop:
+            if sl != 0:
+                free[nfree] = sl
+                nfree += 1
+            continue
+        nfree -= 1
+        nw = free[nfree]
         m = l + 0.5 * h
-        fm, dm = _eval_rotated(ws_r[top], ws_i[top], ws_r[top + 1], ws_i[top + 1], dyr[k], dyi[k], a, b)
-        p = np.exp(alpha * m)
+        fm, dm = _eval_rotated(ws_r[sl, :M], ws_i[sl, :M], ws_r[nw, :M], ws_i[nw, :M], dyr[k, :M], dyi[k, :M], a, b)
+        p = 1.0 if alpha == 0.0 else np.exp(alpha * m)
         fm = sgn * (f0 + f1 * p + fm)
         dm = sgn * (f1 * alpha * p + dm)
-        # right half goes to slot top (amplitudes at m), left half to slot top + 1 (at l)
-        for j in range(ws_r.shape[1]):
-            xr, xi = ws_r[top + 1, j], ws_i[top + 1, j]
-            ws_r[top + 1, j], ws_i[top + 1, j] = ws_r[top, j], ws_i[top, j]
-            ws_r[top, j], ws_i[top, j] = xr, xi
-        st_l[top] = m
-        st_f[top, 0], st_f[top, 1], st_f[top, 2], st_f[top, 3] = fm, dm, fr, dr
-        st_k[top] = k + 1
-        st_l[top + 1] = l
-        st_f[top + 1, 0], st_f[top + 1, 1], st_f[top + 1, 2], st_f[top + 1, 3] = fl, dl, fm, dm
-        st_k[top + 1] = k + 1
+        # right half (amplitudes at m, new slot) below the left half (amplitudes at l, parent's slot)
+        st_l[top], st_k[top], st_s[top] = m, k + 1, nw
+        st_f[top, 0], st_f[top, 1], st_f[top, 2], st_f[top, 3], st_f[top, 4] = fm, dm, fr, dr, 0.5 * h
+        st_l[top + 1], st_k[top + 1], st_s[top + 1] = l, k + 1, sl
+        st_f[top + 1, 0], st_f[top + 1, 1], st_f[top + 1, 2], st_f[top + 1, 3], st_f[top + 1, 4] = fl, dl, fm, dm, 0.5 * h
         top += 2
     return -1.0
 
@@ -203,7 +261,7 @@ def first_root_dyadic(wl_r, wl_i, dyr, dyi, a, b, f0, f1, alpha, sgn, k2, l, dt,
 @njit(cache=True)
 def _align(t, tl, dt, K):
     """Smallest point of the grid tl + m dt / 2^K that is >= t."""
-    h = dt / 2.0**K
+    h = math.ldexp(dt, -K)
     return tl + np.ceil((t - tl) / h) * h
 
 
@@ -217,15 +275,31 @@ def _start_point(ts, fs, ds, k2, tl, dt, K):
     reach = 0.0
     if fs > 0.0:
         reach = (ds + np.sqrt(ds * ds + 2.0 * k2 * fs)) / k2 if k2 > 0.0 else dt
+    h = dt
     for k in range(K + 1):
-        h = dt / 2.0**k
         p = tl + np.ceil((ts - tl) / h) * h
         if p <= ts + 0.999 * reach:
             return p
+        h *= 0.5
     return _align(ts, tl, dt, K)
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=True)
+def _step_back(wr, wi, cr, ci, dst_r, dst_i, a, b):
+    """dst = w exp(-i omega dt) (one grid step back); return (Re sum a dst, sum b Im dst)."""
+    f = 0.0
+    d = 0.0
+    for j in range(wr.shape[0]):
+        xr = wr[j] * cr[j] + wi[j] * ci[j]
+        xi = wi[j] * cr[j] - wr[j] * ci[j]
+        dst_r[j] = xr
+        dst_i[j] = xi
+        f += a[j] * xr
+        d += b[j] * xi
+    return f, d
+
+
+@njit(cache=True, fastmath=True)
 def _sums(wr, wi, a, b):
     f = 0.0
     d = 0.0
@@ -245,12 +319,15 @@ def _sample(wr, wi, wre, wim, x0, x1, p, out, k):
 
 
 @njit(cache=True)
-def advance(wr, wi, omega, cr, ci, dyr, dyi, ws_r, ws_i, kn, a, b, f0, f1, alpha, dt, t_s, i0, i_end,
+def advance(wr, wi, omega, cr, ci, dyr, dyi, work, kn, a, b, f0, f1, alpha, dt, t_s, i0, i_end,
             paper, closing, sgn, k2, can_event, tol, hmin,
             wre, wim, x0, x1, out, s_i0, s_every):
     """Step the state from time t_s (s) along the grid t_i = i dt, i = i0..i_end, to the first event.
 
     i0 is the first grid index after t_s (passed explicitly: floor(t_s/dt) is not exact).
+    dyr/dyi: (levels, >= M) rotation factors of the dyadic search; work: make_workspace(levels, >= M);
+    wre/wim: (quantities, >= M) sample weights.  The recurrence is re-synchronised exactly every
+    RESYNC steps.
 
     On return wr, wi hold the amplitudes at grid time i_last * dt.  Returns
     (status, t_event, i_last, peak, sgn, t_armed): status EVENT_FOUND with the event time, or
@@ -258,8 +335,11 @@ def advance(wr, wi, omega, cr, ci, dyr, dyi, ws_r, ws_i, kn, a, b, f0, f1, alpha
     sgn/t_armed report a disarmed search (sgn = -1) that became armed at t_armed (-1.0 if not).
     Samples of the quantities (wre, wim, x0, x1) go to out[k] at grid points s_i0 + k s_every.
     """
-    wr0 = wr.copy()
-    wi0 = wi.copy()
+    M = wr.shape[0]
+    wr0, wi0 = work[7][:M], work[8][:M]
+    wr0[:] = wr
+    wi0[:] = wi
+    ws_r, ws_i = work[0], work[1]
     tp = t_s
     f, d = _sums(wr, wi, a, b)          # exact values at t_s (amplitudes given there)
     p = np.exp(alpha * t_s)
@@ -274,24 +354,23 @@ def advance(wr, wi, omega, cr, ci, dyr, dyi, ws_r, ws_i, kn, a, b, f0, f1, alpha
             f, d = _sums(wr, wi, a, b)
         else:
             f, d = rotate_and_event(wr, wi, cr, ci, a, b)
-        p = np.exp(alpha * t)
+        p = 1.0 if alpha == 0.0 else np.exp(alpha * t)
         fi = sgn * (f0 + f1 * p + f)
         di = sgn * (f1 * alpha * p + d)
         if paper:
             if fi <= 0.0 and (not closing or di < 0.0):
-                if i >= s_i0 and (i - s_i0) % s_every == 0 and (i - s_i0) // s_every < n_out:
+                if n_out > 0 and i >= s_i0 and (i - s_i0) % s_every == 0 and (i - s_i0) // s_every < n_out:
                     _sample(wr, wi, wre, wim, x0, x1, p, out, (i - s_i0) // s_every)  # pre-event state
                 return EVENT_FOUND, t, i, peak, sgn, t_armed
         elif can_event and (fi <= 0.0 or not _excluded(fp, dp, fi, di, t - tp, k2)):
-            bl_r = wr * cr + wi * ci      # amplitudes one step back (analytic continuation)
-            bl_i = wi * cr - wr * ci
+            # amplitudes one step back (analytic continuation) into slot 0 of the search
+            fl, dl = _step_back(wr, wi, cr, ci, ws_r[0, :M], ws_i[0, :M], a, b)
             tl = t - dt
-            pl = np.exp(alpha * tl)
-            fl, dl = _sums(bl_r, bl_i, a, b)
+            pl = 1.0 if alpha == 0.0 else np.exp(alpha * tl)
             fl, dl = sgn * (f0 + f1 * pl + fl), sgn * (f1 * alpha * pl + dl)
             tmin = _start_point(tp, fp, dp, k2, tl, dt, dyr.shape[0]) if i == i0 else tl
-            tr = first_root_dyadic(bl_r, bl_i, dyr, dyi, a, b, f0, f1, alpha, sgn, k2, tl, dt, tmin,
-                                   fl, dl, fi, di, ws_r, ws_i, omega, kn, tol)
+            tr = first_root_dyadic(work, M, dyr, dyi, a, b, f0, f1, alpha, sgn, k2, tl, dt, tmin,
+                                   fl, dl, fi, di, omega, kn, tol)
             if tr >= 0.0 and sgn > 0:
                 return EVENT_FOUND, tr, i, peak, sgn, t_armed
             if tr >= 0.0:  # disarmed search: f has become positive at tr; look on for f <= 0
@@ -300,11 +379,11 @@ def advance(wr, wi, omega, cr, ci, dyr, dyi, ws_r, ws_i, kn, a, b, f0, f1, alpha
                 fi, di, fl, dl = -fi, -di, -fl, -dl
                 tmin = _align(tr + hmin, tl, dt, dyr.shape[0])
                 if tmin < t:
-                    tr2 = first_root_dyadic(bl_r, bl_i, dyr, dyi, a, b, f0, f1, alpha, sgn, k2, tl, dt, tmin,
-                                            fl, dl, fi, di, ws_r, ws_i, omega, kn, tol)
+                    tr2 = first_root_dyadic(work, M, dyr, dyi, a, b, f0, f1, alpha, sgn, k2, tl, dt, tmin,
+                                            fl, dl, fi, di, omega, kn, tol)
                     if tr2 >= 0.0:
                         return EVENT_FOUND, tr2, i, peak, sgn, t_armed
-        if i >= s_i0 and (i - s_i0) % s_every == 0:
+        if n_out > 0 and i >= s_i0 and (i - s_i0) % s_every == 0:
             k = (i - s_i0) // s_every
             if k < n_out:
                 _sample(wr, wi, wre, wim, x0, x1, p, out, k)

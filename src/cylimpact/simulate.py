@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import event_loop
+from .kernel import make_workspace
 from .lame import contact_pressure_coefficients
 from .modal_model import QUANTITIES, ModalModel, State
 
@@ -111,7 +112,7 @@ def _packed_states(model: ModalModel, dt, quantities):
         X0=np.array([st.X0 for st in sts]), X1=np.array([st.X1_eff for st in sts]),
         a1u=np.array([st.a1_u for st in sts], dtype=float),
         cr=np.cos(omega * dt), ci=np.sin(omega * dt), dyr=np.cos(ang), dyi=np.sin(ang),
-        ws_r=np.empty((levels + 2, M)), ws_i=np.empty((levels + 2, M)),
+        work=make_workspace(levels, M),
         # first bisection level at which a Taylor rotation (|omega s| <= 0.01) closes a bracket by Newton
         kn=np.array([min(levels, max(0, int(np.ceil(np.log2(dt * st.omega.max() / 0.01))))) for st in sts]),
         a=W[:, 0, :].copy(), b=-W[:, 0, :] * omega,
@@ -177,9 +178,9 @@ def run(model: ModalModel, t_end: float, n: int = 100, detection: str = "refined
     p_hi, p_lo = max(1.0, np.exp(alpha * t_end)), min(1.0, np.exp(alpha * t_end))
     n_ev, code, t_stop = event_loop.run_loop(
         pk["Ms"], model.n_modes, pk["omega"], pk["part"], pk["W"], pk["X0"], pk["X1"], pk["a1u"],
-        pk["cr"], pk["ci"], pk["dyr"], pk["dyi"], pk["ws_r"], pk["ws_i"], pk["kn"], pk["a"], pk["b"], pk["guard_s"],
+        pk["cr"], pk["ci"], pk["dyr"], pk["dyi"], pk["work"], pk["kn"], pk["a"], pk["b"], pk["guard_s"],
         pk["wre"], pk["wim"], pk["x0s"], pk["x1s"], out, s_i0, series.every,
-        P_IT, P_OT, np.ascontiguousarray(P_IT.T), np.ascontiguousarray(P_OT.T), _transition_vectors(model),
+        P_IT, P_OT, _transition_vectors(model),
         model.p0, alpha, model.delta, kp, kd, geo.a1, geo.b1, mat.rho, dt, i_end, detection == "paper",
         impact_requires_closing, EVENT_TOL_S, MIN_SUBSTEP_S, p_hi, p_lo, max_events_per_ms,
         int(np.floor(wave_arrival_time(model) / dt)), s0, wr, wi,

@@ -9,6 +9,9 @@ step load, 50 ms runs, no series recorded, best of ``--repeat`` timings after a 
   dominates; for contact runs it also contains the O(N^2) projections and event searches.
 * ``wall_s`` per 50 ms run for N in (50, 100, 200, 400), n in (50, 100, 200), both detection
   modes, Delta_e in (0.5, 100), and the event counts.
+* ``solver_sweep.csv``: the 50 ms run at N = 200, n = 100 for every clearance Delta_e = 0, 0.1,
+  ..., 3 (the range of the paper's sweeps), both modes: how the wall time follows the number of
+  events, and for which clearances the 0.1 s target holds.
 
     /work/venv/bin/python benchmarks/bench_solver.py [--repeat 3]
 """
@@ -38,6 +41,8 @@ def main(argv=None):
     ap.add_argument("--delta-e", type=float, nargs="+", default=[0.5, 100.0])
     ap.add_argument("--t-end", type=float, default=0.05)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--sweep", type=float, nargs="+", default=list(np.round(np.arange(0.0, 3.01, 0.1), 10)),
+                    help="clearances of the N = 200, n = 100 sweep")
     ap.add_argument("--out", type=Path, default=ROOT / "results" / "benchmarks")
     args = ap.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
@@ -68,15 +73,36 @@ def main(argv=None):
     df["host"] = platform.node()
     df["cpus"] = os.cpu_count()
     df.to_csv(args.out / "solver.csv", index=False)
-    plot(df, args.out / "solver.png")
+    sweep = clearance_sweep(geo, args.sweep, args.t_end, args.repeat)
+    sweep.to_csv(args.out / "solver_sweep.csv", index=False)
+    plot(df, sweep, args.out / "solver.png")
 
 
-def plot(df, path):
+def clearance_sweep(geo, clearances, t_end, repeat, N=200, n=100):
+    """Best-of-`repeat` wall time (s) of one run per clearance and detection mode."""
+    es = build_eigen_set(geo, N)
+    rows = []
+    for de in clearances:
+        model = build_model(es, de)
+        for det in ("refined", "paper"):
+            walls = []
+            for _ in range(repeat):
+                res = simulate.run(model, t_end, n=n, detection=det)
+                walls.append(res.wall_s)
+            k = int(res.events["time"].size)
+            rows.append(dict(delta_e=de, detection=det, N=N, n=n, t_end_s=t_end, wall_s=min(walls),
+                             events=k, us_per_event=min(walls) / k * 1e6 if k else np.nan,
+                             meets_0_1_s=min(walls) <= 0.1, status=res.status))
+            print(rows[-1], flush=True)
+    return pd.DataFrame(rows)
+
+
+def plot(df, sweep, path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axs = plt.subplots(1, 2, figsize=(11, 4.2))
+    fig, axs = plt.subplots(1, 3, figsize=(16, 4.4))
     for (de, det), g in df[df.n == 100].groupby(["delta_e", "detection"]):
         g = g.sort_values("N")
         ls = "-" if det == "refined" else "--"
@@ -92,8 +118,17 @@ def plot(df, path):
     axs[0].set_ylabel("wall time per 50 ms run (s), n = 100")
     axs[1].set_xlabel("modes per cylinder N")
     axs[1].set_ylabel("wall / (steps × 2N oscillators) (ns)")
-    axs[0].legend(fontsize=8)
-    axs[1].legend(fontsize=8)
+    for det, g in sweep.groupby("detection"):
+        axs[2].plot(g.delta_e, g.wall_s, "-o" if det == "refined" else "--s", ms=3, label=det)
+    axs[2].axhline(0.1, color="grey", lw=0.8, ls=":")
+    axs[2].set_xlabel("clearance Δe (scaled, Δ·10¹²/p0)")
+    axs[2].set_ylabel("wall time per 50 ms run (s), N = 200, n = 100")
+    ax2 = axs[2].twinx()
+    ref = sweep[sweep.detection == "refined"]
+    ax2.plot(ref.delta_e, ref.events, color="grey", lw=0.8)
+    ax2.set_ylabel("events in 50 ms, refined (grey line)")
+    for ax in axs:
+        ax.legend(fontsize=8, loc="upper right")
     fig.suptitle("Modal solver cost, geometry 0.2/0.4/0.6 m, step load (warm numba cache)")
     fig.tight_layout()
     fig.savefig(path, dpi=120)

@@ -48,6 +48,7 @@ with open(sm.log[0], "w") as log:
     extra = []
     for title, path in (("Speed against error", "results/benchmarks/speed_vs_error.csv"),
                         ("Solver speed", "results/benchmarks/solver.csv"),
+                        ("Solver speed across the clearance sweep (N = 200, n = 100, 50 ms)", "results/benchmarks/solver_sweep.csv"),
                         ("Energy audit scaling", "results/benchmarks/energy_scaling.csv"),
                         ("Hard cases of the modal solver (check, result, time)", "results/benchmarks/hard_cases_solver.csv"),
                         ("Hard cases: solve_ivp against the modal solver", "results/benchmarks/hard_cases.csv"),

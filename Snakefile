@@ -5,12 +5,22 @@
 #   snakemake -n                                  # plan only
 #
 # profiles/default/ is picked up automatically by Snakemake as the workflow profile.
+import os
+
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import min_version, validate
 
 from cylimpact.config import ConfigError, validate_config
 
 min_version("8.10")
+
+# Every job runs on one core (threads: 1; the benchmarks measure single-core speed). numba's
+# threads follow each job's `threads` (cylimpact.pipeline.set_threads); the BLAS libraries of
+# numpy and scipy read their thread count only when they load, so it is fixed here, before any
+# job starts, and inherited by every job: two parallel jobs never run four BLAS threads on two
+# cores. A value set by the user in the environment wins.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 
 # config/config.yaml is the default. A --configfile given on the command line REPLACES it
 # (instead of being deep-merged into it), so a reduced or broken file is seen exactly as

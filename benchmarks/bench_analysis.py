@@ -11,9 +11,6 @@ Run:  /work/venv/bin/python benchmarks/bench_analysis.py
 from __future__ import annotations
 
 import os
-import statistics
-import time
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -22,19 +19,9 @@ from cylimpact.dimension import information_dimension
 from cylimpact.embedding import delay_embed, false_nearest_fraction
 from cylimpact.spectra import amplitude_spectrum, find_spectral_peaks
 
+from _common import finish_figure, median_wall, write_results
+
 REPEATS = 5
-OUT = Path(__file__).resolve().parents[1] / "results" / "benchmarks"
-
-
-def _time(fn, repeats=REPEATS):
-    """Median wall time (s) of ``repeats`` calls after one warm-up call."""
-    fn()
-    walls = []
-    for _ in range(repeats):
-        t = time.perf_counter()
-        fn()
-        walls.append(time.perf_counter() - t)
-    return statistics.median(walls)
 
 
 def _signal(n, dt=0.8e-6, seed=0):
@@ -56,23 +43,23 @@ def run():
     torus = np.column_stack(((1 + 0.6 * np.cos(b)) * np.cos(a),
                              (1 + 0.6 * np.cos(b)) * np.sin(a), 0.6 * np.sin(b)))
     rows.append(("D1 box counting, 3-D embedded signal", 300_000,
-                 _time(lambda: information_dimension(pts))))
+                 median_wall(lambda: information_dimension(pts), REPEATS)))
     rows.append(("D1 box counting, 3-D torus", 300_000,
-                 _time(lambda: information_dimension(torus))))
+                 median_wall(lambda: information_dimension(torus), REPEATS)))
     rows.append(("D1 box counting, torus, 2 grid offsets", 300_000,
-                 _time(lambda: information_dimension(torus, n_offsets=2))))
+                 median_wall(lambda: information_dimension(torus, n_offsets=2), REPEATS)))
     rows.append(("delay_embed view (lag 108, m 3)", 300_000,
-                 _time(lambda: delay_embed(x, 108, 3))))
+                 median_wall(lambda: delay_embed(x, 108, 3), REPEATS)))
     rows.append(("delay_embed + contiguous copy", 300_000,
-                 _time(lambda: np.ascontiguousarray(delay_embed(x, 108, 3)))))
+                 median_wall(lambda: np.ascontiguousarray(delay_embed(x, 108, 3)), REPEATS)))
     big = _signal(2 ** 20, dt)
     rows.append(("amplitude spectrum (Hann)", 2 ** 20,
-                 _time(lambda: amplitude_spectrum(big, dt))))
+                 median_wall(lambda: amplitude_spectrum(big, dt), REPEATS)))
     f, amp = amplitude_spectrum(big, dt)
     rows.append(("peak finding + interpolation", 2 ** 19 + 1,
-                 _time(lambda: find_spectral_peaks(f, amp, rel_height=1e-2))))
+                 median_wall(lambda: find_spectral_peaks(f, amp, rel_height=1e-2), REPEATS)))
     rows.append(("FNN fraction m=1..4", 20_000,
-                 _time(lambda: false_nearest_fraction(x[::10][:20_000], 11, 4), 3)))
+                 median_wall(lambda: false_nearest_fraction(x[::10][:20_000], 11, 4), 3)))
     return pd.DataFrame(rows, columns=["task", "n_points", "wall_s"])
 
 
@@ -92,17 +79,12 @@ def plot(df, path):
     ax.tick_params(axis="y", labelsize=7)
     ax.set_title(f"cylimpact analysis stages ({os.cpu_count()} CPUs)")
     ax.legend(loc="lower right", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    finish_figure(fig, path)
 
 
 def main():
-    OUT.mkdir(parents=True, exist_ok=True)
     df = run()
-    df.to_csv(OUT / "analysis.csv", index=False, float_format="%.6g")
-    plot(df, OUT / "analysis.png")
-    print(df.to_string(index=False))
+    write_results(df, "analysis", plot)
 
 
 if __name__ == "__main__":

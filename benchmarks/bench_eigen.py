@@ -11,36 +11,23 @@ Run:  /work/venv/bin/python benchmarks/bench_eigen.py
 from __future__ import annotations
 
 import os
-import statistics
-import time
-from pathlib import Path
 
 import pandas as pd
 
 from cylimpact.eigen_table import build_eigen_set
 from cylimpact.material import Geometry, Material
 
+from _common import finish_figure, median_wall, write_results
+
 NS = (200, 500, 1000, 2000)
 REPEATS = 3
 TARGETS_S = {200: 1.0, 2000: 30.0}
-OUT = Path(__file__).resolve().parents[1] / "results" / "benchmarks"
 GEO = Geometry(0.2, 0.4, 0.6)
-
-
-def _time(fn, repeats=REPEATS):
-    """Median wall time (s) of ``repeats`` calls after one warm-up call."""
-    fn()
-    walls = []
-    for _ in range(repeats):
-        t = time.perf_counter()
-        fn()
-        walls.append(time.perf_counter() - t)
-    return statistics.median(walls)
 
 
 def run():
     mat = Material()
-    rows = [(N, _time(lambda: build_eigen_set(GEO, N, mat))) for N in NS]
+    rows = [(N, median_wall(lambda: build_eigen_set(GEO, N, mat), REPEATS)) for N in NS]
     return pd.DataFrame(rows, columns=["N", "wall_s"])
 
 
@@ -60,17 +47,12 @@ def plot(df, path):
     ax.set_title(f"Eigen-tables, geometry 0.2/0.4/0.6 m ({os.cpu_count()} CPUs)")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7, loc="upper left")
-    fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    finish_figure(fig, path)
 
 
 def main():
-    OUT.mkdir(parents=True, exist_ok=True)
     df = run()
-    df.to_csv(OUT / "eigen.csv", index=False, float_format="%.6g")
-    plot(df, OUT / "eigen.png")
-    print(df.to_string(index=False))
+    write_results(df, "eigen", plot)
     for N, t in TARGETS_S.items():
         got = float(df.loc[df.N == N, "wall_s"].iloc[0])
         print(f"N = {N}: {got:.3f} s (target <= {t:g} s): {'ok' if got <= t else 'MISSED'}")

@@ -150,30 +150,26 @@ def main(argv=None):
     plot(df, hist, env, args.out / "energy_scaling.png")
 
 
+def _drift_panel(ax, df, x, xlabel):
+    """Total energy drift (J/m) against resolution x ('N' or 'n'), one line per clearance and mode."""
+    for (de, det), g in df.groupby(["delta_e", "detection"]):
+        g = g.sort_values(x)
+        ax.semilogx(g[x], g.drift_J_per_m, "-o" if det == "refined" else "--s", label=f"{det}, Δe = {de:g}")
+    ax.axhline(0, color="k", lw=0.5)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("total energy drift over run (J/m)")
+    ax.set_ylim(-2, 2)
+    ax.legend(fontsize=7)
+
+
 def plot(df, hist, env, path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     fig, axs = plt.subplots(2, 3, figsize=(15, 8.5))
-    ax = axs[0, 0]
-    for (de, det), g in df[df.n == 100].groupby(["delta_e", "detection"]):
-        g = g.sort_values("N")
-        ax.semilogx(g.N, g.drift_J_per_m, "-o" if det == "refined" else "--s", label=f"{det}, Δe = {de:g}")
-    ax.axhline(0, color="k", lw=0.5)
-    ax.set_xlabel("modes per cylinder N (n = 100)")
-    ax.set_ylabel("total energy drift over run (J/m)")
-    ax.set_ylim(-2, 2)
-    ax.legend(fontsize=7)
-    ax = axs[0, 1]
-    for (de, det), g in df[df.N == 100].groupby(["delta_e", "detection"]):
-        g = g.sort_values("n")
-        ax.semilogx(g.n, g.drift_J_per_m, "-o" if det == "refined" else "--s", label=f"{det}, Δe = {de:g}")
-    ax.axhline(0, color="k", lw=0.5)
-    ax.set_xlabel("step divisor n (N = 100)")
-    ax.set_ylabel("total energy drift over run (J/m)")
-    ax.set_ylim(-2, 2)
-    ax.legend(fontsize=7)
+    _drift_panel(axs[0, 0], df[df.n == 100], "N", "modes per cylinder N (n = 100)")
+    _drift_panel(axs[0, 1], df[df.N == 100], "n", "step divisor n (N = 100)")
     ax = axs[0, 2]
     for (de, det), g in df[df.n == 100].groupby(["delta_e", "detection"]):
         g = g.sort_values("N")

@@ -39,7 +39,7 @@ def cis(x):
 
     Quadrant reduction r = x - q pi/2 (Cody-Waite, three parts; callers may allow FMA contraction
     but never reassociation, which would undo the reduction), then Taylor series to r^16 / r^15 on |r| <= pi/4
-    (truncation < 1e-17).  Measured against numpy to 1.1e-16 up to |x| = 1e5 (tests/test_kernel.py).
+    (truncation < 1e-17).  Within 2.3e-16 of 30-digit values for |x| <= 1e6 (tests/test_kernel.py).
     """
     q = np.floor(x * _TWO_OVER_PI + 0.5)
     r = ((x - q * _PIO2_1) - q * _PIO2_2) - q * _PIO2_3
@@ -130,13 +130,14 @@ def _monotone(dl, dr, h, k2):
 
 
 @njit(cache=True, fastmath=True)
-def _eval_rotated(src_r, src_i, dst_r, dst_i, fr_, fi_, a, b):
-    """dst = src * (fr_ + i fi_); return (Re sum a dst, sum b Im dst)."""
+def _eval_rotated(src_r, src_i, dst_r, dst_i, fr_, fi_, sg, a, b):
+    """dst = src * (fr_ + i sg fi_), sg = +-1 (sg = -1: the inverse rotation); return
+    (Re sum a dst, sum b Im dst)."""
     f = 0.0
     d = 0.0
     for j in range(src_r.shape[0]):
-        xr = src_r[j] * fr_[j] - src_i[j] * fi_[j]
-        xi = src_r[j] * fi_[j] + src_i[j] * fr_[j]
+        xr = src_r[j] * fr_[j] - sg * src_i[j] * fi_[j]
+        xi = sg * src_r[j] * fi_[j] + src_i[j] * fr_[j]
         dst_r[j] = xr
         dst_i[j] = xi
         f += a[j] * xr
@@ -245,7 +246,7 @@ def first_root_dyadic(work, M, dyr, dyi, a, b, f0, f1, alpha, sgn, k2, l, dt, tm
         nfree -= 1
         nw = free[nfree]
         m = l + 0.5 * h
-        fm, dm = _eval_rotated(ws_r[sl, :M], ws_i[sl, :M], ws_r[nw, :M], ws_i[nw, :M], dyr[k, :M], dyi[k, :M], a, b)
+        fm, dm = _eval_rotated(ws_r[sl, :M], ws_i[sl, :M], ws_r[nw, :M], ws_i[nw, :M], dyr[k, :M], dyi[k, :M], 1.0, a, b)
         p = 1.0 if alpha == 0.0 else np.exp(alpha * m)
         fm = sgn * (f0 + f1 * p + fm)
         dm = sgn * (f1 * alpha * p + dm)
@@ -282,21 +283,6 @@ def _start_point(ts, fs, ds, k2, tl, dt, K):
             return p
         h *= 0.5
     return _align(ts, tl, dt, K)
-
-
-@njit(cache=True, fastmath=True)
-def _step_back(wr, wi, cr, ci, dst_r, dst_i, a, b):
-    """dst = w exp(-i omega dt) (one grid step back); return (Re sum a dst, sum b Im dst)."""
-    f = 0.0
-    d = 0.0
-    for j in range(wr.shape[0]):
-        xr = wr[j] * cr[j] + wi[j] * ci[j]
-        xi = wi[j] * cr[j] - wr[j] * ci[j]
-        dst_r[j] = xr
-        dst_i[j] = xi
-        f += a[j] * xr
-        d += b[j] * xi
-    return f, d
 
 
 @njit(cache=True, fastmath=True)
@@ -364,7 +350,7 @@ def advance(wr, wi, omega, cr, ci, dyr, dyi, work, kn, a, b, f0, f1, alpha, dt, 
                 return EVENT_FOUND, t, i, peak, sgn, t_armed
         elif can_event and (fi <= 0.0 or not _excluded(fp, dp, fi, di, t - tp, k2)):
             # amplitudes one step back (analytic continuation) into slot 0 of the search
-            fl, dl = _step_back(wr, wi, cr, ci, ws_r[0, :M], ws_i[0, :M], a, b)
+            fl, dl = _eval_rotated(wr, wi, ws_r[0, :M], ws_i[0, :M], cr, ci, -1.0, a, b)
             tl = t - dt
             pl = 1.0 if alpha == 0.0 else np.exp(alpha * tl)
             fl, dl = sgn * (f0 + f1 * pl + fl), sgn * (f1 * alpha * pl + dl)

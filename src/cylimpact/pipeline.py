@@ -6,7 +6,6 @@ A sweep (config.resolved_sweep) is split into chunks of runs with one N each
 
 from __future__ import annotations
 
-import os
 import time
 import warnings
 
@@ -18,11 +17,13 @@ from .simulate import ChatterWarning, SeriesSpec, run
 
 
 def set_threads(threads: int) -> None:
-    """Tie numba's (and BLAS's) thread count to the job's threads."""
+    """Tie numba's thread count to the job's threads.
+
+    BLAS reads its thread count when numpy/scipy load, before this can run; the Snakefile sets
+    OPENBLAS_NUM_THREADS=1 for every job instead."""
     import numba
 
     numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
-    os.environ.setdefault("OMP_NUM_THREADS", str(threads))
 
 
 def series_spec(spec: dict) -> SeriesSpec | None:

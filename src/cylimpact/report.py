@@ -319,10 +319,45 @@ WHY = {
 }
 
 
+WHY_MIXED = ("the motion is weakly chaotic: a relative change of De by 1e-12 gives another realisation "
+             "of the same attractor, and the peak moves (or vanishes) with it; a single run cannot decide")
+
+# claim id -> (De, column of spectral_robustness.csv, paper value, relative tolerance)
+ROBUST_CLAIMS = {"S1": (0.6, "f1_hz", 1981.0, 0.02), "S2": (0.6, "f2_hz", 3869.0, 0.02),
+                 "S3": (1.5, "f2_over_f1", 1.6, 0.03)}
+
+
+def robustness(table: pd.DataFrame, realisations: pd.DataFrame | None) -> pd.DataFrame:
+    """Set the single-run verdicts of S1-S3 beside their realisations (benchmarks/spectral_robustness.py).
+
+    Each note gets the realisations' range and how many of them agree; a claim on which the
+    realisations split gets the verdict 'mixed'."""
+    if realisations is None or realisations.empty:
+        return table
+    t = table.copy()
+    for cid, (de, col, paper, tol) in ROBUST_CLAIMS.items():
+        r = realisations[np.isclose(realisations.delta_e, de)]
+        rows = t.index[t.id == cid]
+        if not len(r) or not len(rows):
+            continue
+        v = r[col].to_numpy(float)
+        found = v[np.isfinite(v)]
+        k, m = int(np.sum(np.abs(found - paper) <= tol * abs(paper))), v.size
+        span = f"{found.min():.4g}–{found.max():.4g}" if found.size else "none found"
+        note = (f"{m} realisations (De (1 + eps), |eps| <= {np.abs(r.rel_perturbation).max():.0e}): {span}"
+                + (f", {m - found.size} without the peak" if found.size < m else "") + f"; {k} of {m} agree")
+        i = rows[0]
+        t.at[i, "note"] = (t.at[i, "note"] + "; " if t.at[i, "note"] else "") + note
+        if 0 < k < m:
+            t.at[i, "verdict"] = "mixed"
+    return t
+
+
 def add_reasons(table: pd.DataFrame) -> pd.DataFrame:
-    """Append the known reason to the note of each disagreement."""
+    """Append the known reason to the note of each disagreement (and of each mixed verdict)."""
     t = table.copy()
     for i, r in t.iterrows():
-        if r.verdict == "disagrees" and r.id in WHY:
-            t.at[i, "note"] = (r.note + "; " if r.note else "") + "why: " + WHY[r.id]
+        why = WHY.get(r.id) if r.verdict == "disagrees" else WHY_MIXED if r.verdict == "mixed" else None
+        if why:
+            t.at[i, "note"] = (r.note + "; " if r.note else "") + "why: " + why
     return t

@@ -12,13 +12,15 @@ BENCHMARKS = {
     "energy": ("energy_study.py", ["energy_scaling.csv", "energy_scaling.png"]),
     "convergence": ("convergence_study.py", ["speed_vs_error.csv", "speed_vs_error.png", "hard_cases.csv"]),
     "hard_cases": ("hard_cases.py", ["hard_cases_solver.csv"]),
+    "spectral_robustness": ("spectral_robustness.py", ["spectral_robustness.csv"]),
 }
 
 
 rule benchmark:
     input:
         script=lambda wc: f"benchmarks/{BENCHMARKS[wc.bench][0]}",
-        code=package_sources("kernel", "event_loop", "simulate", "eigen_table", "dimension", "reference_fem"),
+        code=package_sources("kernel", "event_loop", "simulate", "eigen_table", "dimension", "reference_fem",
+                             "spectra", "analysis_pipeline", "report"),
     output:
         touch("results/benchmarks/.done_{bench}"),
     wildcard_constraints:

@@ -43,10 +43,12 @@ with open(sm.log[0], "w") as log:
                                 [df for _, df, _, _ in tables("fig02", "counts")])
     rows += report.dimension_claims(first("fig14", "dimension"))
     rows.append(report.intermittency_claim(first("fig11", "counts")))
-    table = report.add_reasons(pd.DataFrame(rows))
+    rob = Path("results/benchmarks/spectral_robustness.csv")
+    table = report.add_reasons(report.robustness(pd.DataFrame(rows), pd.read_csv(rob) if rob.exists() else None))
     write_csv(table[["id", "claim", "paper_value", "our_value", "unit", "tolerance", "verdict"]], sm.output.csv)
     extra = []
     for title, path in (("Speed against error", "results/benchmarks/speed_vs_error.csv"),
+                        ("Spectral claims S1-S3 in realisations De (1 + eps)", "results/benchmarks/spectral_robustness.csv"),
                         ("Solver speed", "results/benchmarks/solver.csv"),
                         ("Solver speed across the clearance sweep (N = 200, n = 100, 50 ms)", "results/benchmarks/solver_sweep.csv"),
                         ("Energy audit scaling", "results/benchmarks/energy_scaling.csv"),

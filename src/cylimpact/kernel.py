@@ -37,9 +37,10 @@ _TWO_OVER_PI = 0.63661977236758134308
 def cis(x):
     """(cos x, sin x) for |x| <= CIS_MAX_ARG, branch-free so that mode loops vectorise.
 
-    Quadrant reduction r = x - q pi/2 (Cody-Waite, three parts; callers may allow FMA contraction
-    but never reassociation, which would undo the reduction), then Taylor series to r^16 / r^15 on |r| <= pi/4
-    (truncation < 1e-17).  Within 2.3e-16 of 30-digit values for |x| <= 1e6 (tests/test_kernel.py).
+    Quadrant reduction r = x - q pi/2 (Cody-Waite, three parts; callers may allow FMA
+    contraction but never reassociation, which would undo the reduction), then Taylor series to
+    r^16 / r^15 on |r| <= pi/4 (truncation < 1e-17).  Within 2.3e-16 of 30-digit values for
+    |x| <= 1e6 (tests/test_kernel.py).
     """
     q = np.floor(x * _TWO_OVER_PI + 0.5)
     r = ((x - q * _PIO2_1) - q * _PIO2_2) - q * _PIO2_3

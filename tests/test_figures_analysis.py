@@ -144,6 +144,8 @@ def test_f1_f2_rule_and_names():
     assert (f1, f2) == (1981.0, 3869.0)                                # 3962 = 2 f1 is a harmonic, not f2
     names = peak_names(pk.freq_hz.to_numpy(), f1, f2, 30.0)
     assert names[:4] == ["$f_1$", "$f_2$", "2$f_1$", "$f_2$−$f_1$"] and "total mode 3" in names[4]
+    split = peak_names(np.array([2041.0, 2032.0, 4090.0]), 2041.0, np.nan, 30.0)   # a split f1 peak
+    assert split == ["$f_1$", "", "2$f_1$"]                           # one label per name, the nearest
     f, a, ftop = display_band(np.linspace(0, 5e4, 400001), np.ones(400001))
     assert ftop == 20000.0 and f.size <= 20000 and f[0] > 0
     assert view_angles([0, 0, 1])[0] == pytest.approx(90.0)

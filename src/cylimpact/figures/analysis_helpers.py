@@ -99,22 +99,37 @@ def f1_f2(peaks: pd.DataFrame, tol_hz: float, f2_window=(1.25, 2.5), f2_min_rel=
 
 
 def peak_names(freqs, f1, f2, tol_hz, max_order=4):
-    """Names of peaks: the third total-cylinder root first, then p f1 + q f2 (or k f1 if f2 is NaN)."""
+    """Names of peaks: the third total-cylinder root first, then p f1 + q f2 (or k f1 if f2 is NaN).
+
+    A name goes to one peak only, the one nearest its frequency: a split or broad peak whose
+    maxima both lie within tol_hz of f1 gets one label, not two."""
     freqs = np.asarray(freqs, float)
     if np.isfinite(f2):
-        names = name_peaks(freqs, f1, f2, tol_hz, max_order)["name"].tolist()
+        table = name_peaks(freqs, f1, f2, tol_hz, max_order)
+        names, errors = table["name"].tolist(), table["error_hz"].to_numpy(float)
     else:  # periodic: only harmonics of f1
-        names = []
+        names, errors = [], []
         for f in freqs:
             k = int(round(f / f1))
-            names.append(("f1" if k == 1 else f"{k}f1") if 1 <= k <= max_order and abs(f - k * f1) <= tol_hz
-                         else "")
+            ok = 1 <= k <= max_order and abs(f - k * f1) <= tol_hz
+            names.append(("f1" if k == 1 else f"{k}f1") if ok else "")
+            errors.append(abs(f - k * f1) if ok else np.nan)
+    names = _nearest_keeps_name(names, np.asarray(errors, float))
     out = []
     for f, nm in zip(freqs, names):
         if abs(f - F_T3) <= max(tol_hz, 30.0) and nm not in ("f1", "f2"):
             nm = "12.7k (total mode 3)"
         out.append(nm.replace("f1", "$f_1$").replace("f2", "$f_2$").replace("-", "−") if nm else "")
     return out
+
+
+def _nearest_keeps_name(names, errors):
+    """Blank every repeat of a name except at the peak with the smallest error (Hz)."""
+    best = {}
+    for i, nm in enumerate(names):
+        if nm and (nm not in best or errors[i] < errors[best[nm]]):
+            best[nm] = i
+    return [nm if nm and best[nm] == i else "" for i, nm in enumerate(names)]
 
 
 def label_peaks(ax, freqs, amps, names, obstacles=(), fontsize=7, max_levels=4):

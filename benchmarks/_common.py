@@ -6,7 +6,8 @@ import statistics
 import time
 from pathlib import Path
 
-OUT = Path(__file__).resolve().parents[1] / "results" / "benchmarks"
+ROOT = Path(__file__).resolve().parents[1]
+OUT = ROOT / "results" / "benchmarks"
 
 
 def median_wall(fn, repeats=3):

@@ -150,12 +150,22 @@ def main(argv=None):
     plot(df, hist, env, args.out / "energy_scaling.png")
 
 
+def _resolution_ticks(ax, values):
+    """Ticks at the N or n values that were run, in plain numbers (log axes otherwise overprint)."""
+    import matplotlib.ticker
+
+    v = sorted(set(int(u) for u in values))
+    ax.set_xticks(v, labels=[str(u) for u in v])
+    ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+
+
 def _drift_panel(ax, df, x, xlabel):
     """Total energy drift (J/m) against resolution x ('N' or 'n'), one line per clearance and mode."""
     for (de, det), g in df.groupby(["delta_e", "detection"]):
         g = g.sort_values(x)
         ax.semilogx(g[x], g.drift_J_per_m, "-o" if det == "refined" else "--s", label=f"{det}, Δe = {de:g}")
     ax.axhline(0, color="k", lw=0.5)
+    _resolution_ticks(ax, df[x])
     ax.set_xlabel(xlabel)
     ax.set_ylabel("total energy drift over run (J/m)")
     ax.set_ylim(-2, 2)
@@ -176,6 +186,7 @@ def plot(df, hist, env, path):
         ax.loglog(g.N, -g.first_impact_jump, "-o" if det == "refined" else "--s", label=f"{det}, Δe = {de:g}")
     Ns = np.array([25, 400])
     ax.loglog(Ns, 0.4 / Ns, "k:", label="∝ 1/N")
+    _resolution_ticks(ax, df[df.n == 100].N)
     ax.set_xlabel("modes per cylinder N (n = 100)")
     ax.set_ylabel("energy lost at the first impact (J/m)")
     ax.legend(fontsize=7)

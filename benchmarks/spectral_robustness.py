@@ -25,41 +25,41 @@ from cylimpact.material import Geometry, Material
 from cylimpact.modal_model import build_model
 from cylimpact.pipeline import series_spec
 
-from _common import OUT
+from _common import OUT, ROOT
 
 PERTURBATIONS = (0.0, 1e-12, -1e-12, 1e-9, -1e-9, 3e-9, -3e-9, 1e-8, -1e-8)
 CASES = {0.6: False, 1.5: True}     # delta_e -> f2 "independent of 2 f1" (claim S3) or not (S2)
 
 
-def realisation(model_of, spec, de, eps, independent):
+def realisation(model_of, spec, t_cut_s, de, eps, independent):
     """f1, f2 (Hz) of one run at delta_e (1 + eps), measured as the report measures them."""
     res = simulate.run(model_of(de * (1 + eps)), spec["t_end_ms"] * 1e-3, n=int(spec["n"][0]),
                        detection=spec["detection"], max_events_per_ms=int(spec["max_events_per_ms"]),
                        series=series_spec(spec))
     run = {"params": {**res.params, "delta_e": de, "t_stop_s": res.t_stop}, "series": res.series, "events": res.events}
-    _, peaks = spectra([run], float(CFG["analysis"]["transient_ms"]) * 1e-3)
-    f1 = float(report._f1_by_delta(peaks, "Ue2").iloc[0])
-    f2 = report._f2(peaks, de, "Ue2", f1, independent=independent) if np.isfinite(f1) else np.nan
+    _, peaks = spectra([run], t_cut_s)
+    f1 = float(report.f1_by_delta(peaks, "Ue2").iloc[0])
+    f2 = report.f2_peak(peaks, de, "Ue2", f1, independent=independent) if np.isfinite(f1) else np.nan
     return dict(delta_e=de, rel_perturbation=eps, events=int(res.events["time"].size), f1_hz=f1, f2_hz=f2,
                 f2_over_f1=f2 / f1, status=res.status)
 
 
 def main():
-    spec = resolved_sweep(CFG, CFG["figures"]["fig10"]["sweeps"][0])
+    cfg = load_config(ROOT / "config" / "config.yaml")
+    spec = resolved_sweep(cfg, cfg["figures"]["fig10"]["sweeps"][0])
+    t_cut_s = float(cfg["analysis"]["transient_ms"]) * 1e-3
     es = build_eigen_set(Geometry(**spec["radii"]), int(spec["N"][0]), Material(**spec["material"]))
     model_of = lambda de: build_model(es, de, p0=float(spec["p0"]), alpha=float(spec["alpha"]))  # noqa: E731
     rows = []
     for de, independent in CASES.items():
         for eps in PERTURBATIONS:
-            rows.append(realisation(model_of, spec, de, eps, independent))
+            rows.append(realisation(model_of, spec, t_cut_s, de, eps, independent))
             print(rows[-1], flush=True)
     df = pd.DataFrame(rows)
     OUT.mkdir(parents=True, exist_ok=True)
     df.to_csv(OUT / "spectral_robustness.csv", index=False, float_format="%.6g")
     print(df.groupby("delta_e")[["f1_hz", "f2_hz", "f2_over_f1"]].agg(["min", "max"]).to_string())
 
-
-CFG = load_config(OUT.parents[1] / "config" / "config.yaml")
 
 if __name__ == "__main__":
     main()

@@ -23,7 +23,7 @@ from . import numba_cache  # noqa: F401  (cache directory keyed by the kernels' 
 
 RESYNC = 1024          # steps between exact re-evaluations of the rotation recurrence
 CIS_MAX_ARG = 1.0e6    # |x| up to which cis() is accurate to 2 ulp (Cody-Waite reduction exact)
-EVENT_NONE, EVENT_FOUND, EVENT_ARMED = 0, 1, 2
+EVENT_NONE, EVENT_FOUND = 0, 1
 
 # pi/2 in three parts of <= 32 significant bits (fdlibm's pio2_1, pio2_2, pio2_3): q * part is
 # exact for |q| < 2^21, and pi/2 - sum(parts) = 8.5e-32.
@@ -65,36 +65,34 @@ def _cis_ok(omega, s):
     return top * abs(s) <= CIS_MAX_ARG
 
 
+@njit(cache=True, inline="always")
+def _cos_sin(x, fast):
+    """cis(x) when `fast` (the caller checked |x| <= CIS_MAX_ARG for the whole loop), else libm."""
+    if fast:
+        return cis(x)
+    return np.cos(x), np.sin(x)
+
+
 @njit(cache=True, fastmath={"contract"})
 def set_from_reference(wr, wi, wr0, wi0, omega, s):
     """w = w0 exp(i omega s) (s in s): exact re-synchronisation of the recurrence."""
-    if _cis_ok(omega, s):
-        for j in range(wr.shape[0]):
-            c, sn = cis(omega[j] * s)
-            wr[j] = wr0[j] * c - wi0[j] * sn
-            wi[j] = wr0[j] * sn + wi0[j] * c
-    else:
-        for j in range(wr.shape[0]):
-            c, sn = np.cos(omega[j] * s), np.sin(omega[j] * s)
-            wr[j] = wr0[j] * c - wi0[j] * sn
-            wi[j] = wr0[j] * sn + wi0[j] * c
+    fast = _cis_ok(omega, s)
+    for j in range(wr.shape[0]):
+        c, sn = _cos_sin(omega[j] * s, fast)
+        wr[j] = wr0[j] * c - wi0[j] * sn
+        wi[j] = wr0[j] * sn + wi0[j] * c
 
 
 @njit(cache=True, fastmath={"contract"})
 def rotate_in_place(wr, wi, omega, s):
-    """w = w exp(i omega s) in place (s in s)."""
-    if _cis_ok(omega, s):
-        for j in range(wr.shape[0]):
-            c, sn = cis(omega[j] * s)
-            xr = wr[j] * c - wi[j] * sn
-            wi[j] = wr[j] * sn + wi[j] * c
-            wr[j] = xr
-    else:
-        for j in range(wr.shape[0]):
-            c, sn = np.cos(omega[j] * s), np.sin(omega[j] * s)
-            xr = wr[j] * c - wi[j] * sn
-            wi[j] = wr[j] * sn + wi[j] * c
-            wr[j] = xr
+    """w = w exp(i omega s) in place (s in s); a loop of its own because calling
+    set_from_reference with dst = src would defeat vectorisation (see rotate_and_event)."""
+    fast = _cis_ok(omega, s)
+    for j in range(wr.shape[0]):
+        c, sn = _cos_sin(omega[j] * s, fast)
+        xr = wr[j] * c - wi[j] * sn
+        wi[j] = wr[j] * sn + wi[j] * c
+        wr[j] = xr
 
 
 @njit(cache=True, fastmath=True)
@@ -297,6 +295,15 @@ def _sums(wr, wi, a, b):
 
 
 @njit(cache=True)
+def _sample_slot(i, s_i0, s_every, n_out):
+    """Row of `out` that grid index i fills (samples at s_i0 + k s_every, k < n_out), or -1."""
+    if n_out == 0 or i < s_i0 or (i - s_i0) % s_every != 0:
+        return -1
+    k = (i - s_i0) // s_every
+    return k if k < n_out else -1
+
+
+@njit(cache=True)
 def _sample(wr, wi, wre, wim, x0, x1, p, out, k):
     for q in range(wre.shape[0]):
         v = x0[q] + x1[q] * p
@@ -346,8 +353,9 @@ def advance(wr, wi, omega, cr, ci, dyr, dyi, work, kn, a, b, f0, f1, alpha, dt, 
         di = sgn * (f1 * alpha * p + d)
         if paper:
             if fi <= 0.0 and (not closing or di < 0.0):
-                if n_out > 0 and i >= s_i0 and (i - s_i0) % s_every == 0 and (i - s_i0) // s_every < n_out:
-                    _sample(wr, wi, wre, wim, x0, x1, p, out, (i - s_i0) // s_every)  # pre-event state
+                k = _sample_slot(i, s_i0, s_every, n_out)
+                if k >= 0:
+                    _sample(wr, wi, wre, wim, x0, x1, p, out, k)  # pre-event state
                 return EVENT_FOUND, t, i, peak, sgn, t_armed
         elif can_event and (fi <= 0.0 or not _excluded(fp, dp, fi, di, t - tp, k2)):
             # amplitudes one step back (analytic continuation) into slot 0 of the search
@@ -370,10 +378,9 @@ def advance(wr, wi, omega, cr, ci, dyr, dyi, work, kn, a, b, f0, f1, alpha, dt, 
                                             fl, dl, fi, di, omega, kn, tol)
                     if tr2 >= 0.0:
                         return EVENT_FOUND, tr2, i, peak, sgn, t_armed
-        if n_out > 0 and i >= s_i0 and (i - s_i0) % s_every == 0:
-            k = (i - s_i0) // s_every
-            if k < n_out:
-                _sample(wr, wi, wre, wim, x0, x1, p, out, k)
+        k = _sample_slot(i, s_i0, s_every, n_out)
+        if k >= 0:
+            _sample(wr, wi, wre, wim, x0, x1, p, out, k)
         val = sgn * fi
         if val > peak:
             peak = val

@@ -48,12 +48,13 @@ def frequency_claims(radii: dict, material: dict) -> list:
     ]
 
 
-def _f1_by_delta(peaks: pd.DataFrame, quantity: str) -> pd.Series:
+def f1_by_delta(peaks: pd.DataFrame, quantity: str) -> pd.Series:
+    """f1 (Hz) of each clearance in a peaks table (analysis_pipeline.spectra)."""
     p = peaks[peaks.quantity == quantity]
     return p.groupby("delta_e").f1_hz.first()
 
 
-def _f2(peaks, de, quantity, f1, independent=False):
+def f2_peak(peaks, de, quantity, f1, independent=False):
     """f2: the largest peak in (1.25, 2.5) f1; with independent=True, the figures' rule (not within
     the naming tolerance of 2 f1: figures.analysis_helpers.f1_f2)."""
     from .figures.analysis_helpers import f1_f2, name_tolerance
@@ -70,7 +71,7 @@ def spectral_claims(peaks: pd.DataFrame | None, spectra: dict | None, quantity="
     if peaks is None or peaks.empty:
         return [_row(c, t, v, None, "Hz", None, src) for c, t, v in
                 (("S1", "f1 at De = 0.6", 1981.0), ("S2", "f2 at De = 0.6", 3869.0))]
-    f1 = _f1_by_delta(peaks, quantity)
+    f1 = f1_by_delta(peaks, quantity)
     get = lambda de: float(f1.loc[np.isclose(f1.index, de)].iloc[0]) if np.isclose(f1.index, de).any() else np.nan
     rows = []
     inside = f1.dropna()
@@ -78,9 +79,9 @@ def spectral_claims(peaks: pd.DataFrame | None, spectra: dict | None, quantity="
     rows.append(_row("S0", "f1 lies between f_o = 1523 Hz and f_T = 2052 Hz", 1.0, frac, "fraction of De values",
                      0.0, src, f"f1 per De: {', '.join(f'{d:g}: {v:.0f}' for d, v in inside.items())}"))
     rows.append(_row("S1", "f1 at De = 0.6", 1981.0, get(0.6), "Hz", 0.02, src, rel=True))
-    f2 = _f2(peaks, 0.6, quantity, get(0.6)) if np.isfinite(get(0.6)) else np.nan
+    f2 = f2_peak(peaks, 0.6, quantity, get(0.6)) if np.isfinite(get(0.6)) else np.nan
     rows.append(_row("S2", "f2 at De = 0.6 ('just the double of f1')", 3869.0, f2, "Hz", 0.02, src, rel=True))
-    f2_15 = _f2(peaks, 1.5, quantity, get(1.5), independent=True) if np.isfinite(get(1.5)) else np.nan
+    f2_15 = f2_peak(peaks, 1.5, quantity, get(1.5), independent=True) if np.isfinite(get(1.5)) else np.nan
     ratio = f2_15 / get(1.5) if np.isfinite(get(1.5)) else np.nan
     rows.append(_row("S3", "f2/f1 locked at 8/5 by De = 1.5 (f2 = largest peak in (1.25, 2.5) f1 that is not 2 f1)",
                      1.6, ratio, "1", 0.03, src, "NaN: no peak other than 2 f1 in (1.25, 2.5) f1 reaches 5 % of f1 at De = 1.5",

@@ -16,9 +16,15 @@ BENCHMARKS = {
 }
 
 
+# benchmarks that read the workflow's configuration (the fig10 settings) rerun when it changes
+BENCHMARK_CONFIG = {"spectral_robustness": ["config/config.yaml"]}
+
+
 rule benchmark:
     input:
         script=lambda wc: f"benchmarks/{BENCHMARKS[wc.bench][0]}",
+        common="benchmarks/_common.py",
+        config=lambda wc: BENCHMARK_CONFIG.get(wc.bench, []),
         code=package_sources("kernel", "event_loop", "simulate", "eigen_table", "dimension", "reference_fem",
                              "spectra", "analysis_pipeline", "report"),
     output:

@@ -15,9 +15,9 @@ import os
 import numpy as np
 import pandas as pd
 
-from cylimpact.dimension import information_dimension
-from cylimpact.embedding import delay_embed, false_nearest_fraction
-from cylimpact.spectra import amplitude_spectrum, find_spectral_peaks
+from cylimpact.analysis.dimension import information_dimension
+from cylimpact.analysis.embedding import delay_embed, false_nearest_fraction
+from cylimpact.analysis.spectra import amplitude_spectrum, find_spectral_peaks
 
 from _common import finish_figure, median_wall, write_results
 

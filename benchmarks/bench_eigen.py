@@ -14,8 +14,8 @@ import os
 
 import pandas as pd
 
-from cylimpact.eigen_table import build_eigen_set
-from cylimpact.material import Geometry, Material
+from cylimpact.model.eigen_table import build_eigen_set
+from cylimpact.model.material import Geometry, Material
 
 from _common import finish_figure, median_wall, write_results
 

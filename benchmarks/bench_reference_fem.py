@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from cylimpact.reference_fem import simulate_fem
+from cylimpact.solvers.fem.reference import simulate_fem
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -26,10 +26,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from cylimpact import simulate
-from cylimpact.eigen_table import build_eigen_set
-from cylimpact.material import Geometry
-from cylimpact.modal_model import build_model
+from cylimpact.solvers.modal import simulate
+from cylimpact.model.eigen_table import build_eigen_set
+from cylimpact.model.material import Geometry
+from cylimpact.solvers.modal.model import build_model
 
 ROOT = Path(__file__).resolve().parents[1]
 

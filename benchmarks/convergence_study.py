@@ -31,14 +31,14 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from cylimpact import simulate
-from cylimpact.analysis_pipeline import counts_and_clusters
-from cylimpact.baseline_ivp import simulate_ivp
-from cylimpact.eigen_table import build_eigen_set
-from cylimpact.material import Geometry
-from cylimpact.modal_model import build_model
-from cylimpact.reference_fem import simulate_fem
-from cylimpact.simulate import ChatterWarning, SeriesSpec
+from cylimpact.solvers.modal import simulate
+from cylimpact.analysis.sweep import counts_and_clusters
+from cylimpact.solvers.ivp import simulate_ivp
+from cylimpact.model.eigen_table import build_eigen_set
+from cylimpact.model.material import Geometry
+from cylimpact.solvers.modal.model import build_model
+from cylimpact.solvers.fem.reference import simulate_fem
+from cylimpact.solvers.modal.simulate import ChatterWarning, SeriesSpec
 
 ROOT = Path(__file__).resolve().parents[1]
 GEO = Geometry(0.2, 0.4, 0.6)

@@ -26,12 +26,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from cylimpact import simulate
-from cylimpact.clusters import find_clusters
-from cylimpact.eigen_table import build_eigen_set
-from cylimpact.material import Geometry
-from cylimpact.modal_model import build_model
-from cylimpact.simulate import SeriesSpec
+from cylimpact.solvers.modal import simulate
+from cylimpact.analysis.clusters import find_clusters
+from cylimpact.model.eigen_table import build_eigen_set
+from cylimpact.model.material import Geometry
+from cylimpact.solvers.modal.model import build_model
+from cylimpact.solvers.modal.simulate import SeriesSpec
 
 ROOT = Path(__file__).resolve().parents[1]
 GEO = Geometry(0.2, 0.4, 0.6)

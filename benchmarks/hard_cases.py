@@ -12,10 +12,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from cylimpact.eigen_table import build_eigen_set
-from cylimpact.material import Geometry
-from cylimpact.modal_model import build_model
-from cylimpact.simulate import ChatterWarning, SeriesSpec, run, wave_arrival_time
+from cylimpact.model.eigen_table import build_eigen_set
+from cylimpact.model.material import Geometry
+from cylimpact.solvers.modal.model import build_model
+from cylimpact.solvers.modal.simulate import ChatterWarning, SeriesSpec, run, wave_arrival_time
 
 GEO = Geometry(0.2, 0.4, 0.6)
 _EIG = {}

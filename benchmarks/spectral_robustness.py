@@ -17,13 +17,14 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from cylimpact import report, simulate
-from cylimpact.analysis_pipeline import spectra
+from cylimpact.report import claims as report
+from cylimpact.solvers.modal import simulate
+from cylimpact.analysis.sweep import spectra
 from cylimpact.config import load_config, resolved_sweep
-from cylimpact.eigen_table import build_eigen_set
-from cylimpact.material import Geometry, Material
-from cylimpact.modal_model import build_model
-from cylimpact.pipeline import series_spec
+from cylimpact.model.eigen_table import build_eigen_set
+from cylimpact.model.material import Geometry, Material
+from cylimpact.solvers.modal.model import build_model
+from cylimpact.pipeline.simulate import series_spec
 
 from _common import OUT, ROOT
 

@@ -15,11 +15,11 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from cylimpact import simulate
-from cylimpact.baseline_ivp import IMPACT, SEPARATION, simulate_ivp
-from cylimpact.eigen_table import build_eigen_set
-from cylimpact.material import Geometry
-from cylimpact.modal_model import build_model
+from cylimpact.solvers.modal import simulate
+from cylimpact.solvers.ivp import IMPACT, SEPARATION, simulate_ivp
+from cylimpact.model.eigen_table import build_eigen_set
+from cylimpact.model.material import Geometry
+from cylimpact.solvers.modal.model import build_model
 from naive import gauss_legendre_nodes, mode_shape_unnormalised
 
 LAM = MU = 80e9

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from cylimpact.clusters import (DEFAULT_GAP_FRACTION, cluster_count_vs_parameter,
+from cylimpact.analysis.clusters import (DEFAULT_GAP_FRACTION, cluster_count_vs_parameter,
                                 cluster_labels, find_clusters)
 from naive_analysis import naive_clusters
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from cylimpact.dimension import (_box_occupancies, box_information_curve, check_d1_ge_d2,
+from cylimpact.analysis.dimension import (_box_occupancies, box_information_curve, check_d1_ge_d2,
                                  correlation_dimension_nolds, information_dimension,
                                  information_from_occupancies, to_unit_cube)
 from naive_analysis import henon_map, naive_box_occupancies, naive_information

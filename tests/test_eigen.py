@@ -4,10 +4,10 @@ import mpmath as mp
 import numpy as np
 import pytest
 
-from cylimpact.eigen_table import build_eigen_set
-from cylimpact.lame import contact_pressure_coefficients, interface_compliances, unit_fields
-from cylimpact.material import Geometry, Material
-from cylimpact.modes import mode_values, wavenumbers
+from cylimpact.model.eigen_table import build_eigen_set
+from cylimpact.model.lame import contact_pressure_coefficients, interface_compliances, unit_fields
+from cylimpact.model.material import Geometry, Material
+from cylimpact.model.modes import mode_values, wavenumbers
 from naive import (determinant, gauss_legendre_nodes, lame_sigma, lame_u,
                    mode_shape_unnormalised, quad_inner_product)
 
@@ -67,7 +67,7 @@ def test_no_missed_or_duplicated_root_up_to_2000(a, b):
 
 def _gram(a, b, N, n_panels, order=24):
     k = wavenumbers(a, b, N, MAT)
-    from cylimpact.modes import normalisation
+    from cylimpact.model.modes import normalisation
     A = normalisation(k, a, b, MAT)
     r, w = gauss_legendre_nodes(a, b, n_panels, order)
     U = A[:, None] * mode_shape_unnormalised(k, a, r, MAT.beta)

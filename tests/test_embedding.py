@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from cylimpact.embedding import (average_mutual_information, delay_embed,
+from cylimpact.analysis.embedding import (average_mutual_information, delay_embed,
                                  false_nearest_fraction, first_ami_minimum,
                                  fnn_embedding_dim, samples_to_tau, tau_to_samples)
 from naive_analysis import henon_map, naive_ami, naive_delay_embed, naive_fnn_fraction

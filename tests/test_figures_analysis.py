@@ -15,7 +15,8 @@ import pytest  # noqa: E402
 from cylimpact.figures import fig05, fig07, fig10, fig12, fig13, fig14  # noqa: E402
 from cylimpact.figures.analysis_helpers import display_band, f1_f2, peak_names, view_angles  # noqa: E402
 from cylimpact.figures.style import FigureContext  # noqa: E402
-from cylimpact.spectra import amplitude_spectrum, find_spectral_peaks  # noqa: E402
+from cylimpact.solvers.base import Run  # noqa: E402
+from cylimpact.analysis.spectra import amplitude_spectrum, find_spectral_peaks  # noqa: E402
 
 RADII = {"a1": 0.2, "b1": 0.4, "b2": 0.6}
 
@@ -161,9 +162,8 @@ def embed_ctx(monkeypatch, name):
         x = np.cos(2 * np.pi * 2000 * t) + 0.05 * np.cos(2 * np.pi * 12745 * t)
         if de == 1.9:
             x[4000:] = np.nan                                         # stopped by the chatter guard
-        runs.append({"params": {"delta_e": de, "N": 40, "n": 100, "detection": "refined",
-                                "status": "chatter" if de == 1.9 else "complete"},
-                     "events": {}, "series": {"t": t, "Ue2": x}})
+        runs.append(Run({"delta_e": de, "N": 40, "n": 100, "detection": "refined"}, {}, {"t": t, "Ue2": x},
+                        status="chatter" if de == 1.9 else "complete"))
     sw = {"s": spec(delta_e=[0.3, 1.0, 1.9], t_end_ms=62, series={"quantities": ["Ue2"], "t0_ms": 5, "every": 12})}
     return make_ctx(monkeypatch, name, sw, options={"show_delta_e": [0.3, 1.0, 1.9], "max_points": 3000},
                     runs={"s": runs})

@@ -11,9 +11,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from cylimpact.analysis_pipeline import counts_and_clusters  # noqa: E402
+from cylimpact.analysis.sweep import counts_and_clusters  # noqa: E402
 from cylimpact.figures import fig02, fig03, fig06, fig08, fig09, fig11  # noqa: E402
 from cylimpact.figures.series_helpers import envelope  # noqa: E402
+from cylimpact.solvers.base import Run  # noqa: E402
 
 UNIT = re.compile(r"\(.+\)")
 MAIN = {"a1": 0.2, "b1": 0.4, "b2": 0.6}
@@ -48,9 +49,8 @@ def make_run(delta_e, N, t_end_ms=10.0, n_samples=400, n_contacts=12, n=100, see
               "forced": np.zeros(ne, dtype=int)}
     full = {"Ue1": ue1, "Ue2": ue2, "P2e": p2e, "V1": w * np.cos(w * t), "V2": 0.9 * w * np.cos(w * t)}
     series = {"t": t, **{q: full[q] for q in quantities}}
-    params = {"delta_e": float(delta_e), "N": int(N), "n": int(n), "detection": "refined", "status": status,
-              "t_stop_s": t_end_ms * 1e-3, "wall_s": 0.1}
-    return {"params": params, "events": events, "series": series}
+    params = {"delta_e": float(delta_e), "N": int(N), "n": int(n), "detection": "refined"}
+    return Run(params, events, series, status=status, t_stop=t_end_ms * 1e-3, wall_s=0.1)
 
 
 class FakeContext:

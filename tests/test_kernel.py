@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cylimpact import kernel
+from cylimpact.solvers.modal import kernel
 
 from naive import first_root_dense
 

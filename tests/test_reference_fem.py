@@ -14,7 +14,7 @@ import pytest
 from scipy.optimize import brentq
 from scipy.special import j0, j1, y0, y1
 
-from cylimpact.reference_fem import (
+from cylimpact.solvers.fem.reference import (
     fem_natural_frequencies,
     simulate_fem,
     simulate_fem_single,

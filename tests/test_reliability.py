@@ -14,7 +14,7 @@ import pandas as pd
 import pytest
 import yaml
 
-from cylimpact.sim_io import SimulationFileError, read_runs
+from cylimpact.io.runs import SimulationFileError, read_runs
 from test_config import ROOT, SNAKEMAKE, copy_workflow, run_snakemake
 
 VOLATILE_ATTRS = {"wall_s", "cylimpact_version"}
@@ -159,7 +159,7 @@ def test_changing_one_figure_reruns_only_its_jobs(reference):
 def test_editing_a_module_reruns_the_rules_that_use_it(reference):
     """Snakemake (>= 9.18) compares checksums of inputs, so the edit must change the content;
     the module is restored byte for byte (and its mtime) afterwards."""
-    import cylimpact.spectra as mod
+    import cylimpact.analysis.spectra as mod
 
     path = Path(mod.__file__)
     original, st = path.read_bytes(), path.stat()
@@ -185,7 +185,7 @@ def test_undefined_figure_is_a_clear_error(reference):
 def test_truncated_or_foreign_simulation_file_is_a_clear_error(reference, tmp_path):
     sim = sorted((reference / "results" / "sim").rglob("*.h5"))[0]
     runs = read_runs(sim)
-    assert runs and "events" in runs[0]
+    assert runs and "time" in runs[0].events
     cut = tmp_path / "cut.h5"
     cut.write_bytes(sim.read_bytes()[: sim.stat().st_size // 2])
     with pytest.raises(SimulationFileError, match="truncated"):

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from cylimpact import report
+from cylimpact.report import claims as report
 
 
 def _claims():

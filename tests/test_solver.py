@@ -22,12 +22,12 @@ import pytest
 from scipy import special
 from scipy.optimize import brentq
 
-from cylimpact import simulate
-from cylimpact.eigen_table import build_eigen_set
-from cylimpact.material import Geometry
-from cylimpact.modal_model import build_model
-from cylimpact.reference_fem import simulate_fem, simulate_fem_welded
-from cylimpact.simulate import SeriesSpec
+from cylimpact.solvers.modal import simulate
+from cylimpact.model.eigen_table import build_eigen_set
+from cylimpact.model.material import Geometry
+from cylimpact.solvers.modal.model import build_model
+from cylimpact.solvers.fem.reference import simulate_fem, simulate_fem_welded
+from cylimpact.solvers.modal.simulate import SeriesSpec
 
 LAM = MU = 80e9
 C = 5000.0

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq, minimize_scalar
 
-from cylimpact import simulate
-from cylimpact.simulate import ChatterWarning
+from cylimpact.solvers.modal import simulate
+from cylimpact.solvers.modal.simulate import ChatterWarning
 
 from test_solver import A1, B1, C, P0, SCALE, SingleCylinder, eigen, lame_AB, run
 

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from cylimpact.spectra import (amplitude_spectrum, analysed_length, enbw_bins,
+from cylimpact.analysis.spectra import (amplitude_spectrum, analysed_length, enbw_bins,
                                find_spectral_peaks, linewidth_fwhm, name_peaks,
                                noise_floor, noise_sigma_from_floor)
 from naive_analysis import naive_amplitude_spectrum

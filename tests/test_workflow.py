@@ -10,10 +10,10 @@ import h5py
 import numpy as np
 import pytest
 
-from cylimpact.atomic_io import atomic_h5
-from cylimpact.eigen_io import EigenTableError, read_eigen_set, write_table
-from cylimpact.eigen_table import build_eigen_set
-from cylimpact.material import CYLINDERS, Geometry, Material
+from cylimpact.io.atomic import atomic_h5
+from cylimpact.io.eigen import EigenTableError, read_eigen_set, write_table
+from cylimpact.model.eigen_table import build_eigen_set
+from cylimpact.model.material import CYLINDERS, Geometry, Material
 from test_config import ROOT, copy_workflow, run_snakemake
 
 MAIN = Geometry(0.2, 0.4, 0.6)

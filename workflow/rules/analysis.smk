@@ -1,13 +1,12 @@
 # Stages 3-5: counts and clusters, spectra, delay embedding and information dimension.
 # Each reads every simulation file of one sweep; only sweeps some figure needs are analysed.
 
-ANALYSIS_CODE = package_sources("analysis_pipeline", "clusters", "spectra", "embedding", "dimension", "sim_io")
 
 
 rule counts:
     input:
         sims=lambda wc: sim_files(wc.sweep),
-        code=ANALYSIS_CODE,
+        code=code_inputs("workflow/scripts/counts.py"),
     output:
         counts="results/analysis/{sweep}/counts.csv",
         clusters="results/analysis/{sweep}/clusters.csv",
@@ -29,7 +28,7 @@ rule counts:
 rule spectra:
     input:
         sims=lambda wc: sim_files(wc.sweep),
-        code=ANALYSIS_CODE,
+        code=code_inputs("workflow/scripts/spectra.py"),
     output:
         spectra="results/analysis/{sweep}/spectra.h5",
         peaks="results/analysis/{sweep}/peaks.csv",
@@ -51,7 +50,7 @@ rule spectra:
 rule dimension:
     input:
         sims=lambda wc: sim_files(wc.sweep),
-        code=ANALYSIS_CODE,
+        code=code_inputs("workflow/scripts/dimension.py"),
     output:
         table="results/analysis/{sweep}/dimension.csv",
         curves="results/analysis/{sweep}/dimension_curves.h5",

@@ -25,8 +25,7 @@ rule benchmark:
         script=lambda wc: f"benchmarks/{BENCHMARKS[wc.bench][0]}",
         common="benchmarks/_common.py",
         config=lambda wc: BENCHMARK_CONFIG.get(wc.bench, []),
-        code=package_sources("kernel", "event_loop", "simulate", "eigen_table", "dimension", "reference_fem",
-                             "spectra", "analysis_pipeline", "report"),
+        code=lambda wc: code_inputs(f"benchmarks/{BENCHMARKS[wc.bench][0]}", "benchmarks/_common.py"),
     output:
         touch("results/benchmarks/.done_{bench}"),
     wildcard_constraints:

@@ -48,10 +48,12 @@ def eigen_targets(sweeps=None):
 
 # ------------------------------------------------------------------ package code as input
 
-# Snakemake does not see changes to installed Python code. Listing the modules a rule uses as
-# inputs makes an edit to one of them rerun that rule (modification-time trigger). The files are
-# those of the cylimpact actually imported here (with the editable install: src/cylimpact/).
-PACKAGE_DIR = Path(cylimpact.__file__).resolve().parent
+# Snakemake does not see changes to installed Python code. Every package module a rule's script
+# imports, directly or not (read from the source by cylimpact.import_graph), is listed as an
+# input of that rule, so an edit to one of them reruns exactly the rules that use it
+# (modification-time trigger). The files are those of the cylimpact actually imported here
+# (with the editable install: src/cylimpact/).
+from cylimpact.import_graph import dependencies
 
 
 def _display_path(p: Path) -> str:
@@ -62,15 +64,9 @@ def _display_path(p: Path) -> str:
         return str(p)
 
 
-def package_sources(*modules):
-    """Paths of src/cylimpact/<module>.py for the given module names (always incl. __init__)."""
-    out = []
-    for m in ("__init__", *modules):
-        p = PACKAGE_DIR / f"{m.replace('.', '/')}.py"
-        if not p.is_file():
-            raise WorkflowError(f"package_sources: module cylimpact.{m} not found at {p}")
-        out.append(_display_path(p))
-    return out
+def code_inputs(*roots):
+    """Package files imported by the given workflow scripts (paths) or package modules (dotted)."""
+    return [_display_path(p) for p in dependencies(*roots)]
 
 
 def benchmark_path(rule_name, stem):

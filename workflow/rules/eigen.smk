@@ -14,7 +14,7 @@ def _eigen_mem_mb(wildcards):
 
 rule eigen_table:
     input:
-        package_sources("modes", "lame", "projections", "eigen_table", "eigen_io", "material", "atomic_io"),
+        code_inputs("workflow/scripts/eigen_table.py"),
     output:
         inner="results/eigen/{geometry}/inner_N{N}.h5",
         outer="results/eigen/{geometry}/outer_N{N}.h5",

@@ -6,8 +6,8 @@ TARGETS.append(lambda: expand("results/figures/{fig}.{ext}", fig=FIGURES, ext=("
 rule figure:
     input:
         data=lambda wc: figure_inputs(wc.fig),
-        code=lambda wc: package_sources("figures.__init__", "figures.style", "figures.series_helpers",
-                                        "figures.analysis_helpers", f"figures.{wc.fig}"),
+        # figures.style imports the figure's module by name: name it here too
+        code=lambda wc: code_inputs("workflow/scripts/figure.py", f"cylimpact.figures.{wc.fig}"),
     output:
         png=report("results/figures/{fig}.png", category="Figures", labels={"figure": "{fig}"}),
         pdf="results/figures/{fig}.pdf",

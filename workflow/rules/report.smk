@@ -9,7 +9,7 @@ rule report:
     input:
         data=lambda wc: sorted({f for fig in REPORT_FIGS for f in figure_inputs(fig) if "results/analysis/" in f}),
         figures=lambda wc: expand("results/figures/{fig}.png", fig=FIGURES),
-        code=package_sources("report", "figures.preview"),
+        code=code_inputs("workflow/scripts/report.py"),
     output:
         md="results/report/report.md",
         csv=report("results/report/claims.csv", category="Reproduction report", labels={"table": "claims"}),

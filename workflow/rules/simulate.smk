@@ -10,7 +10,7 @@ def _sim_eigen(wc):
 rule simulate:
     input:
         eigen=_sim_eigen,
-        code=package_sources("eigen_io", "modal_model", "kernel", "event_loop", "simulate", "sim_io", "pipeline", "lame"),
+        code=code_inputs("workflow/scripts/simulate_chunk.py"),
     output:
         "results/sim/{sweep}/N{N}_c{chunk}.h5",
     params:

@@ -1,7 +1,7 @@
 """Snakemake script of rule counts: N_i, N_c and the cluster table of every run of a sweep."""
-from cylimpact.analysis_io import read_sweep
-from cylimpact.analysis_pipeline import counts_and_clusters, reference_period
-from cylimpact.atomic_io import write_csv
+from cylimpact.io.runs import read_sweep
+from cylimpact.analysis.sweep import counts_and_clusters, reference_period
+from cylimpact.io.atomic import write_csv
 
 sm = snakemake  # noqa: F821
 spec = dict(sm.params.spec)

@@ -1,8 +1,9 @@
 """Snakemake script of rule dimension: D1 by box counting (and nolds' D2) of each run's embedding."""
-from cylimpact.analysis_io import read_sweep, write_dimension_curves
-from cylimpact.analysis_pipeline import dimensions
-from cylimpact.atomic_io import write_csv
-from cylimpact.pipeline import set_threads
+from cylimpact.io.analysis import write_dimension_curves
+from cylimpact.io.runs import read_sweep
+from cylimpact.analysis.sweep import dimensions
+from cylimpact.io.atomic import write_csv
+from cylimpact.pipeline.simulate import set_threads
 
 sm = snakemake  # noqa: F821
 set_threads(sm.threads)

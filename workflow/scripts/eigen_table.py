@@ -1,9 +1,9 @@
 """Snakemake script of rule eigen_table: build and write the three tables of one (geometry, N)."""
 import time
 
-from cylimpact.eigen_io import write_table
-from cylimpact.eigen_table import build_eigen_set
-from cylimpact.material import CYLINDERS, Geometry, Material
+from cylimpact.io.eigen import write_table
+from cylimpact.model.eigen_table import build_eigen_set
+from cylimpact.model.material import CYLINDERS, Geometry, Material
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 

@@ -3,8 +3,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from cylimpact import report
-from cylimpact.atomic_io import write_csv, write_text
+from cylimpact.report import claims as report
+from cylimpact.io.atomic import write_csv, write_text
 from cylimpact.config import validate_config
 from cylimpact.figures.preview import context
 
@@ -75,7 +75,7 @@ with open(sm.log[0], "w") as log:
                      "oscillation energy means the late part of a long run is numerically damped (refined) or "
                      "pumped (paper). `runaway` flags a gain above 1 J/m.\n\n" + report.md_table(etab)
                      if len(etab) else "no energy data"))
-    from cylimpact.analysis_pipeline import reference_period
+    from cylimpact.analysis.sweep import reference_period
 
     sens = None
     for fig in ("fig02", "fig08"):

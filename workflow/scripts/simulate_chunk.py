@@ -1,6 +1,6 @@
 """Snakemake script of rule simulate: run one chunk of a sweep and write its HDF5 file."""
-from cylimpact.material import CYLINDERS
-from cylimpact.pipeline import set_threads, simulate_chunk
+from cylimpact.model.material import CYLINDERS
+from cylimpact.pipeline.simulate import set_threads, simulate_chunk
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 set_threads(sm.threads)

@@ -1,7 +1,8 @@
 """Snakemake script of rule spectra: amplitude spectra and peak tables of a sweep's series."""
-from cylimpact.analysis_io import read_sweep, write_spectra
-from cylimpact.analysis_pipeline import spectra
-from cylimpact.atomic_io import write_csv
+from cylimpact.io.analysis import write_spectra
+from cylimpact.io.runs import read_sweep
+from cylimpact.analysis.sweep import spectra
+from cylimpact.io.atomic import write_csv
 
 sm = snakemake  # noqa: F821
 with open(sm.log[0], "w") as log:

@@ -1,4 +1,7 @@
-"""Figures 2-14 of the paper, one module per figure (figNN.py with a `render(ctx)` function).
+"""Figures 2-14 of the paper, one module per figure (figNN.py with a `draw(ctx)` function).
+
+Reads analysis tables and run files through `style.FigureContext`; may import
+`cylimpact.analysis`, `cylimpact.io`, `cylimpact.model` and `cylimpact.config`, never report or cli.
 
 NEEDS says which stage outputs each figure reads; the workflow computes only those.
   'series'   : the sweep's simulation files (time series and event tables)

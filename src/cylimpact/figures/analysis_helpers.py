@@ -16,8 +16,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ..embedding import delay_embed, tau_to_samples
-from ..spectra import name_peaks
+from cylimpact.analysis.embedding import delay_embed, tau_to_samples
+from cylimpact.analysis.spectra import f1_f2, name_peaks, name_tolerance  # noqa: F401  (re-exported for the figures)
 
 F_T, F_O, F_I = 2052.6, 1523.9, 2608.9          # Hz
 F_T3 = 12738.6                                  # Hz, third root of the total cylinder
@@ -71,31 +71,6 @@ def band_median(freq, amp, lo, hi):
     freq, amp = np.asarray(freq), np.asarray(amp)
     sel = (freq > lo) & (freq <= hi)
     return float(np.median(amp[sel])) if np.any(sel) else float("nan")
-
-
-def name_tolerance(resolution_hz, f1):
-    """Tolerance of the peak naming: 2 frequency bins, at least 1.5 % of f1."""
-    return max(2.0 * float(resolution_hz), 0.015 * float(f1))
-
-
-def f1_f2(peaks: pd.DataFrame, tol_hz: float, f2_window=(1.25, 2.5), f2_min_rel=0.05):
-    """(f1, f2) of one spectrum's peak table (columns freq_hz, amplitude, f1_hz).
-
-    f1 = the largest peak between 1 and 3 kHz (the analysis stage's ``f1_hz``).
-    f2 = the largest peak with 1.25 f1 < f < 2.5 f1 that is not a harmonic of f1
-    (|f - 2 f1| > tol_hz) and reaches ``f2_min_rel`` of the f1 peak's amplitude:
-    the "second basic frequency" of the paper, which grows out of 2 f1 and whose
-    ratio f2/f1 falls from 2 towards 8/5.  NaN if none (periodic state).
-    """
-    f1 = float(peaks["f1_hz"].iloc[0]) if len(peaks) else float("nan")
-    if not np.isfinite(f1):
-        return f1, float("nan")
-    lo, hi = f2_window
-    a1 = float(peaks.loc[(peaks.freq_hz - f1).abs().idxmin(), "amplitude"])
-    cand = peaks[(peaks.freq_hz > lo * f1) & (peaks.freq_hz < hi * f1)
-                 & ((peaks.freq_hz - 2 * f1).abs() > tol_hz) & (peaks.amplitude >= f2_min_rel * a1)]
-    cand = cand.sort_values("amplitude", ascending=False)
-    return f1, (float(cand.freq_hz.iloc[0]) if len(cand) else float("nan"))
 
 
 def peak_names(freqs, f1, f2, tol_hz, max_order=4):
@@ -170,7 +145,7 @@ def runs_at(runs, delta_es, atol=1e-9):
     """The runs (in the order of delta_es) whose delta_e matches; missing values are skipped."""
     out = []
     for de in delta_es:
-        hit = [r for r in runs if np.isclose(float(r["params"]["delta_e"]), float(de), atol=atol, rtol=0)]
+        hit = [r for r in runs if np.isclose(float(r.params["delta_e"]), float(de), atol=atol, rtol=0)]
         if hit:
             out.append(hit[0])
     return out
@@ -182,7 +157,7 @@ def embedding_points(run, tau_s, dim=3, max_points=50000, quantity="Ue2"):
     Returns (points (n, dim), dt_s, lag_samples, n_available).  NaN samples (a run
     stopped early by the chatter guard) end the series.
     """
-    s = run["series"]
+    s = run.series
     t = np.asarray(s["t"], float)
     x = np.asarray(s[quantity], float)
     bad = np.flatnonzero(~np.isfinite(x))
@@ -232,7 +207,7 @@ def draw_embeddings(ctx, fig_no, rotated):
     """
     import matplotlib.pyplot as plt
 
-    from .style import caption
+    from cylimpact.figures.style import caption
 
     opt = ctx.entry.get("options") or {}
     sid = ctx.order[0]
@@ -280,16 +255,16 @@ def draw_embeddings(ctx, fig_no, rotated):
         ax.set_ylabel(r"$W_2=U_{e2}(t+\tau)$ (m$^3$/N)", fontsize=7, labelpad=2)
         ax.set_zlabel(r"$W_3=U_{e2}(t+2\tau)$ (m$^3$/N)", fontsize=7, labelpad=2)
         ax.tick_params(labelsize=6, pad=0)
-        status = run["params"].get("status", "complete")
+        status = run.status
         t_span = pts.shape[0] * dt * 1e3
         warn = "" if status == "complete" else f"  [status: {status}]"
-        t_end = (run["series"]["t"][0] + (n_avail + 2 * lag - 1) * dt) * 1e3
+        t_end = (run.series["t"][0] + (n_avail + 2 * lag - 1) * dt) * 1e3
         spans.append((t_end - t_span, t_end))
-        ax.set_title(f"({'abcdefgh'[k]}) $\\Delta_e$ = {float(run['params']['delta_e']):g} m$^3$/N, "
+        ax.set_title(f"({'abcdefgh'[k]}) $\\Delta_e$ = {float(run.params['delta_e']):g} m$^3$/N, "
                      f"last {pts.shape[0]:,} of {n_avail:,} vectors{warn}\n{how}", fontsize=7.5,
                      color="red" if warn else "black")
         if warn:
-            notes.append(f"Δe={float(run['params']['delta_e']):g}: {status}")
+            notes.append(f"Δe={float(run.params['delta_e']):g}: {status}")
 
     axes = embedding_panels(fig, runs, one, ncols)
     fig.subplots_adjust(left=0.02, right=0.9, bottom=0.03, top=1 - 1.05 / fig.get_figheight(),

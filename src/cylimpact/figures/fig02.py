@@ -22,10 +22,10 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from .series_helpers import (UE1_COLOR, UE2_COLOR, all_runs, cluster_rule_text, count_text,
+from cylimpact.figures.series_helpers import (UE1_COLOR, UE2_COLOR, all_runs, cluster_rule_text, count_text,
                              counts_row, fill_p2e, headroom, line, mark_stop, ms, run_params, shade_clusters,
                              status_note)
-from .style import UNITS
+from cylimpact.figures.style import UNITS
 
 #: The values the paper's Fig. 2 caption states for each panel (physics notes §8).
 PAPER_CAPTION = {
@@ -55,7 +55,7 @@ def our_choices(label, spec, run, caption_values=None) -> list[str]:
 def draw_block(fig, gs_cell, ctx, sid, k, run, label, opts, show_xlabel=True):
     """Three stacked axes (U_e2, U_e1 − Δe, P2e) for one run inside gridspec cell gs_cell."""
     spec = ctx.sweeps[sid]
-    s = run["series"]
+    s = run.series
     p = run_params(run)
     sub = gs_cell.subgridspec(3, 1, hspace=0.08)
     axes = [fig.add_subplot(sub[i]) for i in range(3)]

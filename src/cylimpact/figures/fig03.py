@@ -20,9 +20,9 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from .series_helpers import (P2E_COLOR, UE1_COLOR, UE2_COLOR, all_runs, caption_lines, cluster_rows,
+from cylimpact.figures.series_helpers import (P2E_COLOR, UE1_COLOR, UE2_COLOR, all_runs, caption_lines, cluster_rows,
                              cluster_rule_text, contact_intervals, ms, run_params)
-from .style import UNITS
+from cylimpact.figures.style import UNITS
 
 PAPER_SUBIMPACTS = 15
 PAPER_CLUSTERS = 24
@@ -68,7 +68,7 @@ def draw(ctx):
     spec = ctx.sweeps[sid]
     sid, _, run = all_runs(ctx)[0]
     p = run_params(run)
-    s = run["series"]
+    s = run.series
     cl = cluster_rows(ctx, sid, run)
     if cl is None:
         raise FileNotFoundError(f"fig03 needs results/analysis/{sid}/clusters.csv (rule counts)")

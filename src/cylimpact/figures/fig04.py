@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import matplotlib.pyplot as plt
 
-from .style import caption
+from cylimpact.figures.style import caption
 
 
 def draw(ctx):

@@ -14,8 +14,8 @@ from __future__ import annotations
 
 import matplotlib.pyplot as plt
 
-from .analysis_helpers import NOT_COMPLETE_STYLE
-from .style import caption
+from cylimpact.figures.analysis_helpers import NOT_COMPLETE_STYLE
+from cylimpact.figures.style import caption
 
 DE = r"$\Delta_e$ (m$^3$/N)"
 

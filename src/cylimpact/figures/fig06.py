@@ -14,9 +14,9 @@ from __future__ import annotations
 
 import matplotlib.pyplot as plt
 
-from .series_helpers import (all_runs, caption_lines, cluster_rule_text, count_text, counts_row, fill_p2e,
+from cylimpact.figures.series_helpers import (all_runs, caption_lines, cluster_rule_text, count_text, counts_row, fill_p2e,
                              headroom, ms, run_params, status_note, stuck_note)
-from .style import UNITS
+from cylimpact.figures.style import UNITS
 
 
 def draw(ctx):
@@ -29,7 +29,7 @@ def draw(ctx):
     t_end = 0.0
     for ax, (sid, k, run) in zip(axes, items):
         p = run_params(run)
-        s = run["series"]
+        s = run.series
         t_end = max(t_end, float(ms(s["t"][-1])) if s["t"].size else 0.0)
         if "P2e" in s:
             fill_p2e(ax, s["t"], s["P2e"], run=run)

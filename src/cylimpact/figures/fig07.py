@@ -26,9 +26,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.ticker import FuncFormatter, LogLocator
 
-from .analysis_helpers import band_median, display_band, log_limits, mark_base_freqs
-from .analysis_helpers import spectrum_inputs
-from .style import UNITS, caption
+from cylimpact.figures.analysis_helpers import band_median, display_band, log_limits, mark_base_freqs
+from cylimpact.figures.analysis_helpers import spectrum_inputs
+from cylimpact.figures.style import UNITS, caption
 
 AMP_UNIT = {"Ue1": "m$^3$/N", "Ue2": "m$^3$/N", "P2e": "–"}
 QNAME = {"Ue1": "$U_{e1}$", "Ue2": "$U_{e2}$", "P2e": "$P_{2e}$"}

@@ -19,14 +19,14 @@ from __future__ import annotations
 
 import matplotlib.pyplot as plt
 
-from .series_helpers import (UE2_COLOR, all_runs, caption_lines, cluster_rule_text, count_text, counts_row,
+from cylimpact.figures.series_helpers import (UE2_COLOR, all_runs, caption_lines, cluster_rule_text, count_text, counts_row,
                              fill_p2e, headroom, line, ms, run_params, shade_clusters, status_note)
-from .style import UNITS
+from cylimpact.figures.style import UNITS
 
 
 def draw(ctx):
     opts = dict(ctx.entry.get("options") or {})
-    items = sorted(all_runs(ctx), key=lambda it: float(it[2]["params"]["delta_e"]))
+    items = sorted(all_runs(ctx), key=lambda it: float(it[2].params["delta_e"]))
     n = len(items)
     fig, axes = plt.subplots(n, 2, figsize=(11, 1.2 + 1.25 * n), sharex=True, squeeze=False,
                              gridspec_kw={"width_ratios": [1, 1.25]})
@@ -37,7 +37,7 @@ def draw(ctx):
     t_end = 0.0
     for row, (sid, k, run) in zip(axes, items):
         p = run_params(run)
-        s = run["series"]
+        s = run.series
         if s.get("t") is not None and s["t"].size:
             t_end = max(t_end, float(ms(s["t"][-1])))
         if "Ue2" in s:

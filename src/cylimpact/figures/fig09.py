@@ -20,7 +20,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from .series_helpers import UE1_COLOR, UE2_COLOR, all_runs, caption_lines, ms, run_params, status_note
+from cylimpact.figures.series_helpers import UE1_COLOR, UE2_COLOR, all_runs, caption_lines, ms, run_params, status_note
 
 VEL_SCALE = 1e3
 
@@ -34,7 +34,7 @@ def draw(ctx):
     max_points = int(opts.get("max_points", 60000))
     for row, (sid, k, run) in zip(axes, items):
         p = run_params(run)
-        s = run["series"]
+        s = run.series
         t = ms(s["t"])
         cut = max(float(cut_cfg), float(t[0]) if t.size else 0.0)
         sel = np.flatnonzero(t >= cut)

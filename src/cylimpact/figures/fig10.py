@@ -28,10 +28,10 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from .analysis_helpers import (display_band, f1_f2, label_peaks, log_limits, mark_base_freqs, name_tolerance,
+from cylimpact.figures.analysis_helpers import (display_band, f1_f2, label_peaks, log_limits, mark_base_freqs, name_tolerance,
                                peak_names)
-from .analysis_helpers import spectrum_inputs
-from .style import UNITS, caption
+from cylimpact.figures.analysis_helpers import spectrum_inputs
+from cylimpact.figures.style import UNITS, caption
 
 QNAME = {"Ue1": "$U_{e1}$", "Ue2": "$U_{e2}$"}
 

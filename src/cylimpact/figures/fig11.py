@@ -33,8 +33,8 @@ import numpy as np
 from matplotlib.patches import Rectangle
 from scipy.ndimage import maximum_filter1d, minimum_filter1d
 
-from .series_helpers import UE2_COLOR, all_runs, caption_lines, contact_intervals, line, ms, run_params, status_note
-from .style import UNITS
+from cylimpact.figures.series_helpers import UE2_COLOR, all_runs, caption_lines, contact_intervals, line, ms, run_params, status_note
+from cylimpact.figures.style import UNITS
 
 WEAK, STRONG = "#fee0b6", "#f1a340"
 
@@ -80,10 +80,10 @@ def draw(ctx):
     min_w = float(opts.get("min_burst_ms", 0.3))
     zoom = float(opts.get("zoom_ms", 10.0))
     t_from = float(opts.get("transient_ms", (ctx.analysis or {}).get("transient_ms", 0.0)))
-    items = sorted(all_runs(ctx), key=lambda it: float(it[2]["params"]["delta_e"]))
+    items = sorted(all_runs(ctx), key=lambda it: float(it[2].params["delta_e"]))
     n = len(items)
-    t_end = max((float(ms(r["series"]["t"][-1])) for _, _, r in items if r["series"].get("t") is not None
-                 and r["series"]["t"].size), default=0.0)
+    t_end = max((float(ms(r.series["t"][-1])) for _, _, r in items if r.series.get("t") is not None
+                 and r.series["t"].size), default=0.0)
     use_zoom = zoom > 0 and t_end > 2 * zoom
     fig, axes = plt.subplots(n, 2 if use_zoom else 1, figsize=(12, 1.5 + 1.9 * n), squeeze=False,
                              sharey=True, gridspec_kw={"width_ratios": [3.2, 1]} if use_zoom else None)
@@ -92,7 +92,7 @@ def draw(ctx):
     for ax_row, (sid, k, run) in zip(axes, items):
         ax = ax_row[0]
         p = run_params(run)
-        s = run["series"]
+        s = run.series
         ti, ts = contact_intervals(run)
         ti, ts = ms(ti), ms(ts)
         eps = bursts(ti, ts, gap_ms)

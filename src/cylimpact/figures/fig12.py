@@ -15,7 +15,7 @@ Options (``figures.fig12.options``):
 
 from __future__ import annotations
 
-from .analysis_helpers import draw_embeddings
+from cylimpact.figures.analysis_helpers import draw_embeddings
 
 
 def draw(ctx):

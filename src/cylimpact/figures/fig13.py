@@ -16,7 +16,7 @@ Options (``figures.fig13.options``):
 
 from __future__ import annotations
 
-from .analysis_helpers import draw_embeddings
+from cylimpact.figures.analysis_helpers import draw_embeddings
 
 
 def draw(ctx):

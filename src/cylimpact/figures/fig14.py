@@ -21,8 +21,8 @@ import json
 import matplotlib.pyplot as plt
 import numpy as np
 
-from .analysis_helpers import NOT_COMPLETE_STYLE
-from .style import caption
+from cylimpact.figures.analysis_helpers import NOT_COMPLETE_STYLE
+from cylimpact.figures.style import caption
 
 DE = r"$\Delta_e$ (m$^3$/N)"
 

@@ -11,8 +11,8 @@ import argparse
 import glob
 from pathlib import Path
 
-from ..config import load_config, resolved_sweep, sweep_id
-from .style import FigureContext, render
+from cylimpact.config import load_config, resolved_sweep, sweep_id
+from cylimpact.figures.style import FigureContext, render
 
 
 def context(cfg: dict, fig: str) -> FigureContext:

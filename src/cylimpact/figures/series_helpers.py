@@ -18,8 +18,8 @@ import textwrap
 
 import numpy as np
 
-from ..analysis_pipeline import contacts
-from .style import caption
+from cylimpact.analysis.sweep import contacts
+from cylimpact.figures.style import caption
 
 P2E_COLOR = "#b2182b"
 UE1_COLOR = "#2166ac"
@@ -62,8 +62,8 @@ def envelope(t, y, max_points: int = 6000):
 
 def contact_intervals(run: dict):
     """(impact times, separation times) in s of every contact; an open contact ends at t_stop."""
-    ti, ts, _ = contacts(run["events"])
-    t_stop = float(run["params"].get("t_stop_s", np.nan))
+    ti, ts, _ = contacts(run.events)
+    t_stop = float(run.t_stop)
     if ts.size and np.isnan(ts[-1]):
         ts = ts.copy()
         ts[-1] = t_stop if np.isfinite(t_stop) else ti[-1]
@@ -189,16 +189,16 @@ def caption_lines(spec, extra="", width=120) -> str:
 def stuck_note(run) -> str:
     """A warning when the run is one contact that never separates (e.g. N = 1: P2e touches 0 tangentially)."""
     ti, ts = contact_intervals(run)
-    t_stop = float(run["params"].get("t_stop_s", np.nan))
+    t_stop = float(run.t_stop)
     if ti.size == 1 and np.isfinite(t_stop) and t_stop > 0 and (ts[0] - ti[0]) > 0.9 * t_stop:
         return "one contact for the whole run: P2e returns to 0 only tangentially, no separation is detected"
     return ""
 
 
 def run_params(run) -> dict:
-    p = run["params"]
+    p = run.params
     return {"delta_e": float(p["delta_e"]), "N": int(p["N"]), "n": int(p["n"]), "detection": str(p["detection"]),
-            "status": str(p.get("status", "")), "t_stop_s": float(p.get("t_stop_s", np.nan))}
+            "status": run.status, "t_stop_s": run.t_stop}
 
 
 def mark_stop(ax, run, t_end_ms=None):

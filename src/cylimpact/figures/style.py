@@ -13,8 +13,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from ..analysis_io import read_dimension_curves, read_spectra, read_sweep  # noqa: E402
-from ..atomic_io import atomic_path  # noqa: E402
+from cylimpact.io.analysis import read_dimension_curves, read_spectra  # noqa: E402
+from cylimpact.io.runs import read_sweep  # noqa: E402
+from cylimpact.io.atomic import atomic_path  # noqa: E402
 
 plt.rcParams.update({"figure.dpi": 110, "savefig.dpi": 150, "font.size": 9, "axes.titlesize": 9,
                      "axes.labelsize": 9, "legend.fontsize": 8, "axes.grid": True, "grid.alpha": 0.3,

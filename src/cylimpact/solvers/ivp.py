@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from .modal_model import SCALE, ModalModel, State
+from cylimpact.solvers.modal.model import SCALE, ModalModel, State
 
 IMPACT, SEPARATION = 1, 2
 ARM_GUARD_PERIODS = 4  # as simulate.ARM_GUARD_PERIODS
@@ -60,7 +60,7 @@ class IVPResult:
 
     @property
     def events(self) -> dict:
-        """Event table shaped like simulate.RunResult.events (time, kind, forced)."""
+        """Event table shaped like solvers.base.Run.events (time, kind, forced)."""
         return {"time": self.event_time, "kind": self.event_kind, "forced": self.event_forced}
 
 

@@ -28,7 +28,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from . import numba_cache  # noqa: F401  (cache directory keyed by the kernels' source, before any @njit)
+from cylimpact import numba_cache  # noqa: F401  (cache directory keyed by the kernels' source, before any @njit)
 
 
 @njit(cache=True)

@@ -7,17 +7,8 @@ import json
 import h5py
 import numpy as np
 
-from . import __version__
-from .atomic_io import atomic_h5
-from .sim_io import read_runs
-
-
-def read_sweep(paths, spec: dict, series: bool = True) -> list:
-    """All runs of a sweep, in file order (each file checked against the sweep spec)."""
-    runs = []
-    for p in paths:
-        runs += read_runs(p, expect_spec=spec, series=series)
-    return runs
+from cylimpact import __version__
+from cylimpact.io.atomic import atomic_h5
 
 
 def write_spectra(path, spec_arrays: dict, runs: list, t_cut_s: float, window: str = "hann"):
@@ -27,7 +18,7 @@ def write_spectra(path, spec_arrays: dict, runs: list, t_cut_s: float, window: s
                         "amplitude_unit": "same as the series (Ue: m^3/N, P2e: 1), single-sided, window-corrected"})
         for (k, q), (freq, amp) in spec_arrays.items():
             g = f.require_group(f"runs/{k:04d}")
-            g.attrs.update({key: runs[k]["params"][key] for key in ("delta_e", "N", "n", "detection")})
+            g.attrs.update({key: runs[k].params[key] for key in ("delta_e", "N", "n", "detection")})
             gq = g.create_group(q)
             gq.create_dataset("freq_hz", data=freq.astype(np.float32), compression="gzip").attrs["unit"] = "Hz"
             gq.create_dataset("amplitude", data=amp.astype(np.float32), compression="gzip")
@@ -50,7 +41,7 @@ def write_dimension_curves(path, curves: dict, runs: list):
         f.attrs["cylimpact_version"] = __version__
         for k, r in curves.items():
             g = f.create_group(f"runs/{k:04d}")
-            g.attrs.update({"delta_e": runs[k]["params"]["delta_e"], "D1": r.d1, "D1_err": r.d1_err,
+            g.attrs.update({"delta_e": runs[k].params["delta_e"], "D1": r.d1, "D1_err": r.d1_err,
                             "region": json.dumps([int(r.region[0]), int(r.region[1])]), "n_points": r.n_points})
             g.create_dataset("log_inv_eps", data=r.log_inv_eps).attrs["unit"] = "ln(1/eps), eps relative to the box"
             g.create_dataset("info", data=r.info).attrs["unit"] = "nats"

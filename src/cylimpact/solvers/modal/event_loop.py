@@ -10,9 +10,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from . import numba_cache  # noqa: F401  (cache directory keyed by the kernels' source, before any @njit)
+from cylimpact import numba_cache  # noqa: F401  (cache directory keyed by the kernels' source, before any @njit)
 
-from .kernel import EVENT_NONE, advance, rotate_in_place
+from cylimpact.solvers.modal.kernel import EVENT_NONE, advance, rotate_in_place
 
 SEP, CON = 0, 1
 

@@ -12,11 +12,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .eigen_table import EigenSet
-from .lame import contact_pressure_coefficients, lame_displacement, unit_fields
+from cylimpact.model.case import SCALE
+from cylimpact.model.eigen_table import EigenSet
+from cylimpact.model.lame import contact_pressure_coefficients, lame_displacement, unit_fields
 
-QUANTITIES = ("Ue1", "Ue2", "P2e", "V1", "V2", "contact")
-SCALE = 1e12  # Ue = u * SCALE / p0
 
 
 @dataclass

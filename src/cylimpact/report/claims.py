@@ -12,8 +12,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .material import Geometry, Material
-from .modes import wavenumbers
+from cylimpact.model.material import Geometry, Material
+from cylimpact.model.modes import wavenumbers
 
 NOTES = "../../docs/reproduction-notes.md"
 
@@ -57,7 +57,7 @@ def f1_by_delta(peaks: pd.DataFrame, quantity: str) -> pd.Series:
 def f2_peak(peaks, de, quantity, f1, independent=False):
     """f2: the largest peak in (1.25, 2.5) f1; with independent=True, the figures' rule (not within
     the naming tolerance of 2 f1: figures.analysis_helpers.f1_f2)."""
-    from .figures.analysis_helpers import f1_f2, name_tolerance
+    from cylimpact.analysis.spectra import f1_f2, name_tolerance
 
     p = peaks[(peaks.quantity == quantity) & np.isclose(peaks.delta_e, de)]
     if independent:
@@ -223,10 +223,10 @@ def sweep_claims(fig5_counts, fig7_peaks, fig2_all_counts) -> list:
 def total_cylinder_peak_ratio(radii: dict, material: dict) -> dict:
     """Amplitude ratio of the first to the second spectral peak of the total cylinder alone under a
     pressure step, in closed form: mode m contributes U_m(r) p0 <phi_T, U_m> cos(omega_m t)."""
-    from .eigen_table import build_eigen_set
-    from .lame import lame_coefficients
-    from .projections import lame_onto_modes
-    from .modes import mode_values
+    from cylimpact.model.eigen_table import build_eigen_set
+    from cylimpact.model.lame import lame_coefficients
+    from cylimpact.model.projections import lame_onto_modes
+    from cylimpact.model.modes import mode_values
 
     mat, g = Material(**material), Geometry(**radii)
     es = build_eigen_set(g, 3, mat)
@@ -281,15 +281,15 @@ def energy_table(tables: list) -> pd.DataFrame:
 
 def cluster_rule_sensitivity(runs: list, t_ref: float, fractions=(0.02, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.4, 0.5, 0.75, 1.0)):
     """N_c of each run against the cluster rule's gap_fraction (analysis.cluster_gap_fraction)."""
-    from .analysis_pipeline import contacts
-    from .clusters import cluster_count_vs_parameter
+    from cylimpact.analysis.sweep import contacts
+    from cylimpact.analysis.clusters import cluster_count_vs_parameter
 
     cols = {}
     for run in runs:
-        ti, ts, pk = contacts(run["events"])
-        t1 = float(run["params"]["t_stop_s"]) + 1e-12
+        ti, ts, pk = contacts(run.events)
+        t1 = float(run.t_stop) + 1e-12
         df = cluster_count_vs_parameter(ti, ts, np.nan_to_num(pk), (0.0, t1), t_ref, fractions)
-        cols[f"De={float(run['params']['delta_e']):g}, N={int(run['params']['N'])}"] = df.n_clusters.to_numpy()
+        cols[f"De={float(run.params['delta_e']):g}, N={int(run.params['N'])}"] = df.n_clusters.to_numpy()
     return pd.DataFrame({"gap_fraction": list(fractions), **cols})
 
 

@@ -11,46 +11,19 @@ from __future__ import annotations
 
 import time
 import warnings
-from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import event_loop
-from .kernel import make_workspace
-from .lame import contact_pressure_coefficients
-from .modal_model import QUANTITIES, ModalModel, State
+from cylimpact.solvers.modal import event_loop
+from cylimpact.solvers.modal.kernel import make_workspace
+from cylimpact.model.lame import contact_pressure_coefficients
+from cylimpact.model.case import QUANTITIES, SeriesSpec
+from cylimpact.solvers.base import EVENT_KEYS, IMPACT, SEPARATION, ChatterWarning, Run  # noqa: F401  (re-exported)
+from cylimpact.solvers.modal.model import ModalModel, State
 
-IMPACT, SEPARATION = 1, 2
 EVENT_TOL_S = 5e-13       # event time tolerance (s): last bisection bracket, or the Newton step
 MIN_SUBSTEP_S = 1e-12     # smallest interval the certified search subdivides (s)
 ARM_GUARD_PERIODS = 4     # disarmed search lasts at most this many periods of the top mode
-
-
-class ChatterWarning(RuntimeWarning):
-    """Events came faster than the configured cap; the run was stopped early."""
-
-
-@dataclass
-class SeriesSpec:
-    """Time series to record: quantities (modal_model.QUANTITIES), window t0..t1 (s), every k steps."""
-
-    quantities: tuple = ()
-    t0: float = 0.0
-    t1: float = np.inf
-    every: int = 1
-
-
-@dataclass
-class RunResult:
-    """Event table, optional time series and diagnostics of one run (scaled units, s)."""
-
-    params: dict
-    events: dict                 # arrays: time, kind, Ue1, Ue2, P2e_peak, energy_before, energy_after, arm_delay, forced
-    series: dict = field(default_factory=dict)
-    status: str = "complete"     # complete | chatter
-    t_stop: float = 0.0
-    wall_s: float = 0.0
-    n_steps: int = 0
 
 
 def time_step(model: ModalModel, n: int) -> float:
@@ -137,12 +110,9 @@ def _initial_state(model: ModalModel):
     return st, -model.p0 * proj, -model.p0 * a * proj
 
 
-EVENT_KEYS = ("time", "kind", "Ue1", "Ue2", "P2e_peak", "energy_before", "energy_after", "arm_delay", "forced")
-
-
 def run(model: ModalModel, t_end: float, n: int = 100, detection: str = "refined",
         impact_requires_closing: bool = True, max_events_per_ms: int = 400,
-        series: SeriesSpec | None = None) -> RunResult:
+        series: SeriesSpec | None = None) -> Run:
     """Simulate 0 <= t <= t_end (s) at step divisor n; see the module docstring for `detection`."""
     if detection not in ("refined", "paper"):
         raise ValueError(f"detection must be 'refined' or 'paper', got {detection!r}")
@@ -193,7 +163,7 @@ def run(model: ModalModel, t_end: float, n: int = 100, detection: str = "refined
     params = {"delta_e": model.delta * 1e12 / model.p0, "N": model.n_modes, "n": n, "dt_s": dt,
               "t_end_s": t_end, "detection": detection, "impact_requires_closing": impact_requires_closing,
               "alpha_per_s": alpha, "p0_Pa": model.p0, "max_events_per_ms": max_events_per_ms}
-    res = RunResult(params, {k: v[:n_ev].copy() for k, v in ev.items()}, status=status, t_stop=t_stop,
+    res = Run(params, {k: v[:n_ev].copy() for k, v in ev.items()}, status=status, t_stop=t_stop,
                     wall_s=time.perf_counter() - wall0, n_steps=i_end)
     if qs:
         res.series = {"t": (s_i0 + series.every * np.arange(n_samp)) * dt}

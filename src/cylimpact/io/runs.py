@@ -12,26 +12,18 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from . import __version__
-from .atomic_io import atomic_h5
-from .simulate import RunResult
-
-EVENT_UNITS = {"time": "s", "kind": "1 = impact, 2 = separation", "Ue1": "m^3/N (u 1e12/p0)",
-               "Ue2": "m^3/N (u 1e12/p0)", "P2e_peak": "1 (p2/p0), NaN for impacts",
-               "energy_before": "J/m at p0", "energy_after": "J/m at p0",
-               "arm_delay": "s", "forced": "1 if the event was forced after the arming guard"}
-SERIES_UNITS = {"t": "s", "Ue1": "m^3/N", "Ue2": "m^3/N", "P2e": "1", "V1": "m^3/(N s)",
-                "V2": "m^3/(N s)", "contact": "1 in contact, 0 separated"}
+from cylimpact import __version__
+from cylimpact.io.atomic import atomic_h5
+from cylimpact.solvers.base import EVENT_UNITS, OUTCOME_KEYS, SERIES_UNITS, Run
 
 
 class SimulationFileError(ValueError):
     """A simulation file is missing, truncated or was written for other parameters."""
 
 
-def _write_run(grp, res: RunResult):
+def _write_run(grp, res: Run):
     grp.attrs.update({k: (v if v is not None else "none") for k, v in res.params.items()})
-    grp.attrs.update({"status": res.status, "t_stop_s": res.t_stop, "wall_s": res.wall_s,
-                      "n_steps": res.n_steps, "n_events": len(res.events["time"])})
+    grp.attrs.update(res.outcome())
     ev = grp.create_group("events")
     for k, v in res.events.items():
         ev.create_dataset(k, data=v).attrs["unit"] = EVENT_UNITS[k]
@@ -43,7 +35,7 @@ def _write_run(grp, res: RunResult):
                               compression_opts=4, shuffle=True).attrs["unit"] = SERIES_UNITS[k]
 
 
-def write_runs(path, results: list[RunResult], spec: dict, chunk: dict) -> None:
+def write_runs(path, results: list[Run], spec: dict, chunk: dict) -> None:
     """Write a batch of runs with the sweep spec (JSON) and chunk description, atomically."""
     with atomic_h5(path) as f:
         f.attrs.update({"sweep_spec": json.dumps(spec, sort_keys=True), "chunk": json.dumps(chunk, sort_keys=True),
@@ -53,8 +45,17 @@ def write_runs(path, results: list[RunResult], spec: dict, chunk: dict) -> None:
             _write_run(runs.create_group(f"{k:04d}"), res)
 
 
-def read_runs(path, expect_spec: dict | None = None, series: bool = True) -> list[dict]:
-    """Read all runs of a file: list of {'params', 'events', 'series'} dicts."""
+def _read_run(g, series: bool) -> Run:
+    attrs = dict(g.attrs)
+    params = {k: v for k, v in attrs.items() if k not in OUTCOME_KEYS}
+    return Run(params, {k: g["events"][k][()] for k in g["events"]},
+               ({k: g["series"][k][()] for k in g["series"]} if series and "series" in g else {}),
+               status=str(attrs["status"]), t_stop=float(attrs["t_stop_s"]), wall_s=float(attrs["wall_s"]),
+               n_steps=int(attrs["n_steps"]))
+
+
+def read_runs(path, expect_spec: dict | None = None, series: bool = True) -> list[Run]:
+    """Read all runs of a file, in order."""
     path = Path(path)
     if not path.exists():
         raise SimulationFileError(f"simulation file {path} is missing: run its simulate job first")
@@ -63,14 +64,15 @@ def read_runs(path, expect_spec: dict | None = None, series: bool = True) -> lis
             if expect_spec is not None and json.loads(f.attrs["sweep_spec"]) != json.loads(json.dumps(expect_spec)):
                 raise SimulationFileError(f"simulation file {path} was written for another sweep spec; "
                                           "delete it and rerun")
-            out = []
-            for key in sorted(f["runs"]):
-                g = f["runs"][key]
-                out.append({"params": dict(g.attrs),
-                            "events": {k: g["events"][k][()] for k in g["events"]},
-                            "series": ({k: g["series"][k][()] for k in g["series"]}
-                                       if series and "series" in g else {})})
-            return out
+            return [_read_run(f["runs"][key], series) for key in sorted(f["runs"])]
     except (OSError, KeyError) as exc:
         raise SimulationFileError(f"simulation file {path} is unreadable or truncated ({exc}); "
                                   "delete it and rerun") from exc
+
+
+def read_sweep(paths, spec: dict, series: bool = True) -> list[Run]:
+    """All runs of a sweep, in file order (each file checked against the sweep spec)."""
+    runs = []
+    for p in paths:
+        runs += read_runs(p, expect_spec=spec, series=series)
+    return runs

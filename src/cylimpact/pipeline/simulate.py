@@ -1,4 +1,4 @@
-"""Batch runners used by the workflow scripts and the CLI (no Snakemake here).
+"""Stage 2: run one chunk of a sweep and write its HDF5 file (used by the workflow and the CLI).
 
 A sweep (config.resolved_sweep) is split into chunks of runs with one N each
 (config.sweep_chunks); `simulate_chunk` runs one chunk and writes one HDF5 file.
@@ -9,11 +9,12 @@ from __future__ import annotations
 import time
 import warnings
 
-from .eigen_io import read_eigen_set
-from .material import Geometry, Material
-from .modal_model import build_model
-from .sim_io import write_runs
-from .simulate import ChatterWarning, SeriesSpec, run
+from cylimpact.io.eigen import read_eigen_set
+from cylimpact.io.runs import write_runs
+from cylimpact.model.case import Case, SeriesSpec
+from cylimpact.model.material import Geometry, Material
+from cylimpact.solvers.base import ChatterWarning
+from cylimpact.solvers.modal import ModalNumerics, solve
 
 
 def set_threads(threads: int) -> None:
@@ -34,21 +35,32 @@ def series_spec(spec: dict) -> SeriesSpec | None:
     return SeriesSpec(tuple(s["quantities"]), s["t0_ms"] * 1e-3, s["t1_ms"] * 1e-3, int(s["every"]))
 
 
-def simulate_chunk(spec: dict, chunk: dict, eigen_paths: dict, out_path, log=None) -> list:
-    """Run every run of `chunk` (runs sharing one N) of sweep `spec`; write them to out_path."""
+def case_of(spec: dict, delta_e: float) -> Case:
+    """The Case of one clearance of a resolved sweep."""
     geo = Geometry(**{k: float(spec["radii"][k]) for k in ("a1", "b1", "b2")})
     mat = Material(**{k: float(spec["material"][k]) for k in ("lam", "mu", "wave_speed")})
+    return Case(geo, mat, float(delta_e), spec["t_end_ms"] * 1e-3, p0=float(spec["p0"]),
+                alpha=float(spec["alpha"]), series=series_spec(spec))
+
+
+def modal_numerics(spec: dict, run: dict) -> ModalNumerics:
+    """The modal solver's settings of one run of a resolved sweep."""
+    return ModalNumerics(N=int(run["N"]), n=int(run["n"]), detection=spec["detection"],
+                         impact_requires_closing=spec["impact_requires_closing"],
+                         max_events_per_ms=int(spec["max_events_per_ms"]))
+
+
+def simulate_chunk(spec: dict, chunk: dict, eigen_paths: dict, out_path, log=None) -> list:
+    """Run every run of `chunk` (runs sharing one N) of sweep `spec`; write them to out_path."""
+    first = case_of(spec, 0.0)
     N = int(chunk["N"])
-    eig = read_eigen_set(eigen_paths, geo, N, mat)
+    eig = read_eigen_set(eigen_paths, first.geometry, N, first.material)
     results = []
     for k, r in enumerate(chunk["runs"]):
-        model = build_model(eig, float(r["delta_e"]), p0=float(spec["p0"]), alpha=float(spec["alpha"]))
         t0 = time.perf_counter()
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", ChatterWarning)
-            res = run(model, spec["t_end_ms"] * 1e-3, n=int(r["n"]), detection=spec["detection"],
-                      impact_requires_closing=spec["impact_requires_closing"],
-                      max_events_per_ms=int(spec["max_events_per_ms"]), series=series_spec(spec))
+            res = solve(case_of(spec, r["delta_e"]), modal_numerics(spec, r), eigen=eig)
         results.append(res)
         if log is not None:
             msg = "; ".join(str(w.message) for w in caught)

@@ -189,3 +189,28 @@ def enbw_bins(window, n):
 def noise_sigma_from_floor(floor, n_samples, window="hann"):
     """White-noise standard deviation implied by a median floor (see module doc)."""
     return floor / (2.0 * np.sqrt(np.log(2.0) * enbw_bins(window, n_samples) / n_samples))
+
+
+def name_tolerance(resolution_hz, f1):
+    """Tolerance of the peak naming: 2 frequency bins, at least 1.5 % of f1."""
+    return max(2.0 * float(resolution_hz), 0.015 * float(f1))
+
+
+def f1_f2(peaks: pd.DataFrame, tol_hz: float, f2_window=(1.25, 2.5), f2_min_rel=0.05):
+    """(f1, f2) of one spectrum's peak table (columns freq_hz, amplitude, f1_hz).
+
+    f1 = the largest peak between 1 and 3 kHz (the analysis stage's ``f1_hz``).
+    f2 = the largest peak with 1.25 f1 < f < 2.5 f1 that is not a harmonic of f1
+    (|f - 2 f1| > tol_hz) and reaches ``f2_min_rel`` of the f1 peak's amplitude:
+    the "second basic frequency" of the paper, which grows out of 2 f1 and whose
+    ratio f2/f1 falls from 2 towards 8/5.  NaN if none (periodic state).
+    """
+    f1 = float(peaks["f1_hz"].iloc[0]) if len(peaks) else float("nan")
+    if not np.isfinite(f1):
+        return f1, float("nan")
+    lo, hi = f2_window
+    a1 = float(peaks.loc[(peaks.freq_hz - f1).abs().idxmin(), "amplitude"])
+    cand = peaks[(peaks.freq_hz > lo * f1) & (peaks.freq_hz < hi * f1)
+                 & ((peaks.freq_hz - 2 * f1).abs() > tol_hz) & (peaks.amplitude >= f2_min_rel * a1)]
+    cand = cand.sort_values("amplitude", ascending=False)
+    return f1, (float(cand.freq_hz.iloc[0]) if len(cand) else float("nan"))

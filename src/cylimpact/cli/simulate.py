@@ -8,7 +8,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from .material import Material
+from cylimpact.model.material import Material
 
 _QUANTITIES = ("Ue1", "Ue2", "P2e", "V1", "V2", "contact")
 
@@ -54,11 +54,11 @@ def add_parser(subparsers):
 
 
 def run(args) -> int:
-    from .eigen_table import build_eigen_set
-    from .material import Geometry
-    from .pipeline import simulate_chunk
-    from .cli_eigen import table_paths
-    from .eigen_io import write_table
+    from cylimpact.model.eigen_table import build_eigen_set
+    from cylimpact.model.material import Geometry
+    from cylimpact.pipeline.simulate import simulate_chunk
+    from cylimpact.cli.eigen import table_paths
+    from cylimpact.io.eigen import write_table
 
     if not args.a1 < args.b1 < args.b2:
         args._parser.error(f"radii must satisfy a1 < b1 < b2, got {args.a1}, {args.b1}, {args.b2} (m)")

@@ -12,10 +12,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .lame import unit_fields
-from .material import CYLINDERS, Geometry, Material
-from .modes import mode_shapes, mode_values, normalisation, wavenumbers
-from .projections import lame_onto_modes, modes_onto_modes
+from cylimpact.model.lame import unit_fields
+from cylimpact.model.material import CYLINDERS, Geometry, Material
+from cylimpact.model.modes import mode_shapes, mode_values, normalisation, wavenumbers
+from cylimpact.model.projections import lame_onto_modes, modes_onto_modes
 
 UNITS = {
     "wavenumber": "1/m", "frequency_hz": "Hz", "norm_constant": "1",

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 from scipy import special
 
-from .material import Material
+from cylimpact.model.material import Material
 
 
 def m_function(kind: str, k, r, beta):

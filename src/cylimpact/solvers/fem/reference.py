@@ -27,8 +27,8 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from .fem_contact import run_kernel
-from .fem_mesh import (
+from cylimpact.solvers.fem.contact import run_kernel
+from cylimpact.solvers.fem.mesh import (
     Body,
     assemble,
     fem_natural_frequencies,

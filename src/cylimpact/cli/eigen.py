@@ -11,7 +11,7 @@ import math
 import time
 from pathlib import Path
 
-from .material import CYLINDERS, Geometry, Material
+from cylimpact.model.material import CYLINDERS, Geometry, Material
 
 _DEFAULT = Material()
 
@@ -63,8 +63,8 @@ def add_parser(subparsers):
 
 
 def run(args) -> int:
-    from .eigen_io import write_table
-    from .eigen_table import build_eigen_set
+    from cylimpact.io.eigen import write_table
+    from cylimpact.model.eigen_table import build_eigen_set
 
     if not args.a1 < args.b1 < args.b2:
         msg = f"radii must satisfy a1 < b1 < b2, got a1={args.a1}, b1={args.b1}, b2={args.b2} (m)"

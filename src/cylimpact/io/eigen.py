@@ -7,10 +7,10 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from . import __version__
-from .atomic_io import atomic_h5
-from .eigen_table import UNITS, CylinderTable, EigenSet
-from .material import Geometry, Material
+from cylimpact import __version__
+from cylimpact.io.atomic import atomic_h5
+from cylimpact.model.eigen_table import UNITS, CylinderTable, EigenSet
+from cylimpact.model.material import Geometry, Material
 
 ARRAYS = ("wavenumber", "frequency_hz", "norm_constant", "U_a", "U_b", "U_b1", "sigma_b1")
 

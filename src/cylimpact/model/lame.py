@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .material import Geometry, Material
+from cylimpact.model.material import Geometry, Material
 
 
 def lame_coefficients(a, b, p_in, p_out, mat: Material):

@@ -39,7 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from . import numba_cache  # noqa: F401  (cache directory keyed by the kernels' source, before any @njit)
+from cylimpact import numba_cache  # noqa: F401  (cache directory keyed by the kernels' source, before any @njit)
 from scipy.special import digamma
 
 

@@ -18,7 +18,7 @@ import math
 import numpy as np
 from numba import njit
 
-from . import numba_cache  # noqa: F401  (cache directory keyed by the kernels' source, before any @njit)
+from cylimpact import numba_cache  # noqa: F401  (cache directory keyed by the kernels' source, before any @njit)
 
 
 RESYNC = 1024          # steps between exact re-evaluations of the rotation recurrence

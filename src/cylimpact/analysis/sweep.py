@@ -9,12 +9,12 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .clusters import find_clusters
-from .dimension import correlation_dimension_nolds, information_dimension
-from .embedding import delay_embed, tau_to_samples
-from .material import Material
-from .modes import wavenumbers
-from .spectra import amplitude_spectrum, find_spectral_peaks, linewidth_fwhm, noise_floor
+from cylimpact.analysis.clusters import find_clusters
+from cylimpact.analysis.dimension import correlation_dimension_nolds, information_dimension
+from cylimpact.analysis.embedding import delay_embed, tau_to_samples
+from cylimpact.model.material import Material
+from cylimpact.model.modes import wavenumbers
+from cylimpact.analysis.spectra import amplitude_spectrum, find_spectral_peaks, linewidth_fwhm, noise_floor
 
 RUN_KEYS = ("delta_e", "N", "n", "detection")
 
@@ -39,13 +39,13 @@ def contacts(events: dict):
 
 
 def _run_id(run: dict) -> dict:
-    p = run["params"]
+    p = run.params
     return {"delta_e": float(p["delta_e"]), "N": int(p["N"]), "n": int(p["n"]), "detection": str(p["detection"])}
 
 
 def energy_audit(run: dict) -> dict:
     """Energy (J/m at p0) before the first and after the last event, and the sum of all jumps."""
-    ev = run["events"]
+    ev = run.events
     if not ev["time"].size:
         return {"energy_first_J_per_m": np.nan, "energy_last_J_per_m": np.nan, "energy_jump_sum_J_per_m": 0.0}
     return {"energy_first_J_per_m": float(ev["energy_before"][0]), "energy_last_J_per_m": float(ev["energy_after"][-1]),
@@ -56,14 +56,14 @@ def counts_and_clusters(runs: list, gap_fraction: float, t_ref: float):
     """Per-run counts (N_i, N_c, energy audit) and the per-cluster table of every run."""
     rows, tables = [], []
     for k, run in enumerate(runs):
-        ti, ts, pk = contacts(run["events"])
-        t_stop = float(run["params"]["t_stop_s"])
+        ti, ts, pk = contacts(run.events)
+        t_stop = float(run.t_stop)
         res = find_clusters(ti, ts, np.nan_to_num(pk, nan=0.0), (0.0, t_stop + 1e-12), t_ref, gap_fraction)
-        ev = run["events"]
+        ev = run.events
         dur = ts - ti
         rows.append({"run": k, **_run_id(run), "N_i": res.n_impacts, "N_c": res.n_clusters,
-                     "n_events": int(ev["time"].size), "status": run["params"]["status"],
-                     "t_stop_s": t_stop, "wall_s": float(run["params"]["wall_s"]), **energy_audit(run),
+                     "n_events": int(ev["time"].size), "status": run.status,
+                     "t_stop_s": t_stop, "wall_s": float(run.wall_s), **energy_audit(run),
                      "short_contacts_below_1us": int(np.sum(dur < 1e-6)),
                      "forced_events": int(np.sum(ev["forced"]))})
         tab = res.table.copy()
@@ -84,7 +84,7 @@ def spectra(runs: list, t_cut_s: float, f_noise_hz: float = 3000.0, window: str 
     """
     spec, rows = {}, []
     for k, run in enumerate(runs):
-        s = run["series"]
+        s = run.series
         dt = float(s["t"][1] - s["t"][0])
         for q in (q for q in ("Ue1", "Ue2", "P2e") if q in s):
             f, a = amplitude_spectrum(s[q], dt, t_cut_s, window)
@@ -107,7 +107,7 @@ def dimensions(runs: list, tau_s: float, dim: int, n_points: int, quantity: str 
     """D1 by box counting of the delay embedding of `quantity`, with nolds' D2 as a cross-check."""
     rows, curves = [], {}
     for k, run in enumerate(runs):
-        s = run["series"]
+        s = run.series
         dt = float(s["t"][1] - s["t"][0])
         lag = tau_to_samples(tau_s, dt)
         x = s[quantity]
@@ -117,6 +117,6 @@ def dimensions(runs: list, tau_s: float, dim: int, n_points: int, quantity: str 
         curves[k] = r
         rows.append({"run": k, **_run_id(run), "n_points": int(pts.shape[0]), "lag_samples": lag,
                      "tau_s": lag * dt, "D1": r.d1, "D1_err": r.d1_err, "D2_nolds": d2,
-                     "D1_ge_D2": bool(r.d1 + r.d1_err >= d2), "status": run["params"]["status"],
+                     "D1_ge_D2": bool(r.d1 + r.d1_err >= d2), "status": run.status,
                      **energy_audit(run)})
     return pd.DataFrame(rows), curves

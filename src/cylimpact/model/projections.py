@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .lame import lame_displacement, lame_stress
-from .material import Material
+from cylimpact.model.lame import lame_displacement, lame_stress
+from cylimpact.model.material import Material
 
 
 def lame_onto_modes(A, B, r0, r1, k, U0, S0, U1, S1, mat: Material):

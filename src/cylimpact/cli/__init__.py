@@ -1,0 +1,43 @@
+"""Command line: `python -m cylimpact <command> ...` (also the `cylimpact` console script).
+
+Each command is a module `cylimpact.cli.<name>` exposing ``add_parser(subparsers)`` (registers
+its sub-parser) and ``run(args) -> int`` (exit status).  The top of the import hierarchy: it may
+import every other layer, and nothing imports it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import pkgutil
+
+from cylimpact import __version__
+
+# Commands in help order; any further module of this package is added after.
+KNOWN_COMMANDS = ("eigen", "simulate")
+
+
+def _command_names() -> list[str]:
+    found = sorted(m.name for m in pkgutil.iter_modules(__path__) if not m.name.startswith("_"))
+    return list(KNOWN_COMMANDS) + [n for n in found if n not in KNOWN_COMMANDS]
+
+
+def build_parser() -> tuple[argparse.ArgumentParser, dict]:
+    """The parser and {command name: module} of every available command."""
+    parser = argparse.ArgumentParser(
+        prog="cylimpact",
+        description="Two concentric hollow elastic cylinders with a clearance: eigen-tables, runs, results.")
+    parser.add_argument("--version", action="version", version=f"cylimpact {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    commands = {}
+    for name in _command_names():
+        mod = importlib.import_module(f"{__name__}.{name}")
+        mod.add_parser(sub)
+        commands[name] = mod
+    return parser, commands
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser, commands = build_parser()
+    args = parser.parse_args(argv)
+    return int(commands[args.command].run(args) or 0)

@@ -132,3 +132,22 @@ def test_arguments_are_checked():
         simulate_ivp(m, -1.0)
     with pytest.raises(ValueError):
         simulate_ivp(m, 1e-4, rtol=0.0)
+
+
+@pytest.mark.parametrize("alpha,de", [(-300.0, 1.0), (300.0, 1.0), (3000.0, 1.0), (300.0, 0.0), (3000.0, 0.0)])
+def test_exponential_load_matches_the_integrated_equations(alpha, de):
+    """p1 = p0 exp(alpha t): the modal solver's closed-form particular solution and its load-
+    bounded event search (the curvature bound holds over stretches where P(t) at most doubles)
+    against solve_ivp integrating the same modal equations (no shared time integration).  1 ms,
+    N = 10: same event sequence, times within 10 rtol t_end, Ue1/Ue2 within 20 rtol (measured
+    1e-14 s and 3e-10).  Not (-300, 0): there the modal search finds a 1.9 us contact pair at
+    0.6 ms that solve_ivp's step-wise sign test steps over."""
+    rtol, t_end = 1e-9, 1e-3
+    m = build_model(eigen(10), de, alpha=alpha)
+    r = simulate.run(m, t_end, n=100, series=simulate.SeriesSpec(("Ue1", "Ue2"), 0.0, t_end, 4))
+    b = simulate_ivp(m, t_end, rtol=rtol, t_eval=r.series["t"])
+    assert r.status == "complete" and r.events["time"].size >= 4
+    assert np.array_equal(b.event_kind, r.events["kind"])
+    assert np.abs(b.event_time - r.events["time"]).max() < 10 * rtol * t_end
+    assert np.abs(b.Ue1 - r.series["Ue1"]).max() < 20 * rtol
+    assert np.abs(b.Ue2 - r.series["Ue2"]).max() < 20 * rtol

@@ -12,6 +12,7 @@ import pytest
 from scipy.optimize import brentq, minimize_scalar
 
 from cylimpact.solvers.modal import simulate
+from cylimpact.solvers.modal.model import build_model
 from cylimpact.solvers.modal.simulate import ChatterWarning
 
 from test_solver import A1, B1, C, P0, SCALE, SingleCylinder, eigen, lame_AB, run
@@ -195,3 +196,53 @@ def test_delta_zero_long_run():
             assert np.all(np.isfinite(ev[k]))
         if det == "refined":
             assert np.all(ev["energy_after"] <= ev["energy_before"][0] + 1e-12)
+
+
+def _flip(x, bit):
+    """x with one bit of its IEEE-754 representation flipped (a damaged file)."""
+    import struct
+    b = struct.unpack("<Q", struct.pack("<d", float(x)))[0] ^ (1 << bit)
+    return struct.unpack("<d", struct.pack("<Q", b))[0]
+
+
+@pytest.mark.parametrize("table,bit", [("total", 62), ("inner", 61), ("outer", 55)])
+def test_damaged_wave_numbers_stop_with_a_status_not_a_hang(table, bit):
+    """Two wave numbers with a flipped exponent bit (structure intact): the run used to spin for
+    minutes (the curvature bound certified nothing, so every step's search bisected 2^21 pieces).
+    The watchdogs stop it at once with status 'nonfinite' or 'stalled' and a SolverStopWarning."""
+    import copy
+
+    es = copy.deepcopy(eigen(40))
+    tab = getattr(es, table)
+    for i in (3, 17):
+        tab.wavenumber[i] = _flip(tab.wavenumber[i], bit)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        res = simulate.run(build_model(es, 0.5), 0.01)
+    assert res.status in ("nonfinite", "stalled")
+    assert res.t_stop < 0.01
+    assert any(issubclass(w.category, simulate.SolverStopWarning) and res.status in str(w.message)
+               for w in caught)
+
+
+def test_nan_in_a_projection_matrix_stops_as_nonfinite():
+    import copy
+
+    es = copy.deepcopy(eigen(40))
+    es.cross_inner_to_total[3, 4] = np.nan
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = simulate.run(build_model(es, 0.5), 0.01)
+    assert res.status == "nonfinite"
+    assert res.events["time"].size == 1          # the first impact is recorded, then the stop
+    assert np.isnan(res.events["energy_after"][0])
+
+
+def test_a_load_growing_e50_fold_finishes_quickly_with_events_in_order():
+    """alpha = 5000 1/s over 10 ms (p1 grows by e^50) used to run for minutes: the curvature bound
+    took the load's largest value over the whole run.  The bound now holds over stretches in
+    which P(t) at most doubles, so the run finishes (no timing assertion: it completes at all,
+    with finite values and alternating events)."""
+    res = simulate.run(build_model(eigen(2), 0.1, alpha=5000.0), 0.01)
+    assert res.status == "complete"
+    _structure(res.events)

@@ -24,12 +24,17 @@ class ChatterWarning(RuntimeWarning):
     """Events came faster than the configured cap; the run was stopped early."""
 
 
+class SolverStopWarning(RuntimeWarning):
+    """A watchdog stopped the run early (status 'nonfinite' or 'stalled'); the message says why."""
+
+
 @dataclass
 class Run:
     """Event table, optional time series and outcome of one run (scaled units, s).
 
     params: the run's inputs (delta_e, solver settings, ...); events: arrays EVENT_KEYS;
-    series: 't' plus the requested quantities; status: complete | chatter (stopped by the cap)."""
+    series: 't' plus the requested quantities; status: complete | chatter (stopped by the event
+    cap) | nonfinite (the state became NaN/inf) | stalled (the solver could make no progress)."""
 
     params: dict
     events: dict

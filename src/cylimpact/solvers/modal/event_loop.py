@@ -7,30 +7,51 @@ simulate.py prepares the arrays and unpacks the results.
 
 from __future__ import annotations
 
+from collections import namedtuple
+
 import numpy as np
 from numba import njit
 
 from cylimpact import numba_cache  # noqa: F401  (cache directory keyed by the kernels' source, before any @njit)
 
-from cylimpact.solvers.modal.kernel import EVENT_NONE, advance, rotate_in_place
+from cylimpact.solvers.modal.kernel import (EVENT_FOUND, EVENT_NONE, STATE_NONFINITE, advance,
+                                            rotate_in_place)
 
 SEP, CON = 0, 1
+# run_loop status codes (simulate.STATUS maps them to names)
+DONE, CHATTER, CAPACITY, NONFINITE, STALLED = 0, 1, 2, 3, 4
+
+# Per-state quantities of the state change and the energy audit, leading axis 2 (as StateTables):
+#   part (2, Mmax): particular-solution coefficients (m^2 per unit P); W (2, 4, Mmax), X0, X1 (2, 4):
+#   the functionals f, Ue1, Ue2, P2e; a1u (2, 2): u(a1) = a1u[0] p1 + a1u[1] (m); guard_s (2,): the
+#   arming guard (s).
+Projections = namedtuple("Projections", "part W X0 X1 a1u guard_s PIT POT vecs")
+# Load and geometry of the energy audit (SI): p0 (Pa), alpha (1/s), delta (m), kp, kd (contact
+# pressure coefficients), a1, b1 (m), rho (kg/m^3).
+Physics = namedtuple("Physics", "p0 alpha delta kp kd a1 b1 rho")
+# Run control: dt (s), i_end (last grid index), paper detection, closing rule, event tolerance and
+# smallest sub-step (s), chatter cap (events/ms), i_quiet (no search before it: the load's wave
+# front has not reached the interface).
+Control = namedtuple("Control", "dt i_end paper closing tol hmin max_rate i_quiet")
+LOAD_GROWTH = 2.0  # a stretch between searches' bounds spans at most this factor of P(t) = exp(alpha t)
+# The event table being filled (capacity = length of each column; solvers.base.EVENT_KEYS order).
+Events = namedtuple("Events", "time kind Ue1 Ue2 P2e_peak energy_before energy_after arm_delay forced")
 
 
 @njit(cache=True)
-def _energy(s, M, omega, part, wr, wi, P, alpha, a1u, p0, a1, b1, delta, kp, kd, rho):
+def _energy(s, M, omega, wr, wi, P, prj, phy):
     """Kinetic + strain - work of p1 (J/m), step load only (NaN for alpha != 0)."""
-    if alpha != 0.0:
+    if phy.alpha != 0.0:
         return np.nan
-    p1 = p0 * P
-    e = -np.pi * a1 * p1 * (a1u[s, 0] * p1 + a1u[s, 1])
+    p1 = phy.p0 * P
+    e = -np.pi * phy.a1 * p1 * (prj.a1u[s, 0] * p1 + prj.a1u[s, 1])
     if s == CON:
-        e -= np.pi * b1 * (kp * p1 + kd * delta) * delta
+        e -= np.pi * phy.b1 * (phy.kp * p1 + phy.kd * phy.delta) * phy.delta
     acc = 0.0
     for j in range(M):
         om = omega[s, j]
         acc += om * om * (wr[j] * wr[j] + wi[j] * wi[j])  # |w|^2 omega^2 = qdot^2 + omega^2 q^2
-    return e + 0.5 * rho * acc
+    return e + 0.5 * phy.rho * acc
 
 
 @njit(cache=True)
@@ -79,85 +100,122 @@ def _project(s, N, q, qd, qn, qdn, PIT, POT, vecs, p1, p1dot, delta, QA, QB, RA,
         qdn[N:2 * N] = RB[:, 1] + p1dot * vecs[4]
 
 
+@njit(cache=True, inline="always")
+def _record(ev, n, s, M, te, peak, t_arm, t_prev, forced, tab, prj, phy, wr, wi, P):
+    """Fill row n of the event table with the pre-event values of state s at time te."""
+    ev.time[n] = te
+    ev.kind[n] = 1 if s == SEP else 2
+    ev.Ue1[n] = _value(s, M, prj.W, prj.X0, prj.X1, wr, P, 1)
+    ev.Ue2[n] = _value(s, M, prj.W, prj.X0, prj.X1, wr, P, 2)
+    ev.P2e_peak[n] = max(peak, 0.0) if s == CON else np.nan
+    ev.energy_before[n] = _energy(s, M, tab.omega, wr, wi, P, prj, phy)
+    ev.arm_delay[n] = (t_arm - t_prev) if t_arm >= 0.0 else 0.0
+    ev.forced[n] = forced
+
+
+@njit(cache=True, inline="always")
+def _switch(s, ns, N, tab, prj, phy, wr, wi, P, scratch):
+    """Project the state s amplitudes (at P = p1/p0) onto state ns, in place in wr, wi."""
+    q, qd, qn, qdn, QA, QB, RA, RB = scratch
+    _to_q(s, tab.Ms[s], tab.omega, prj.part, wr, wi, P, phy.alpha, q, qd)
+    _project(s, N, q, qd, qn, qdn, prj.PIT, prj.POT, prj.vecs, phy.p0 * P, phy.p0 * phy.alpha * P, phy.delta,
+             QA, QB, RA, RB)
+    wr[:] = 0.0
+    wi[:] = 0.0
+    _to_w(ns, tab.Ms[ns], tab.omega, prj.part, qn, qdn, P, phy.alpha, wr, wi)
+
+
 @njit(cache=True)
-def run_loop(Ms, N, omega, part, W, X0, X1, a1u, cr, ci, dyr, dyi, work, kn, a, b, guard_s,
-             wre, wim, x0s, x1s, out, s_i0, s_every,
-             PIT, POT, vecs,
-             p0, alpha, delta, kp, kd, a1, b1, rho, dt, i_end, paper, closing, tol, hmin,
-             p_hi, p_lo, max_rate, i_quiet, s, wr, wi,
-             ev_t, ev_kind, ev_u1, ev_u2, ev_peak, ev_eb, ev_ea, ev_arm, ev_forced):
-    """Run from t = 0 (state s, amplitudes wr + i wi) to i_end dt; fill the event arrays.
+def _load_bounds(alpha, t):
+    """(P_lo, P_hi, t_cap): bounds of P = exp(alpha t') for t <= t' <= t_cap, the end of a stretch
+    over which P changes by at most LOAD_GROWTH (t_cap = inf for a step load)."""
+    p = np.exp(alpha * t)
+    if alpha == 0.0:
+        return 1.0, 1.0, np.inf
+    t_cap = t + np.log(LOAD_GROWTH) / abs(alpha)
+    return (p, LOAD_GROWTH * p, t_cap) if alpha > 0.0 else (p / LOAD_GROWTH, p, t_cap)
 
-    work: kernel.make_workspace(levels, Mmax), shared by every search of the run.
 
-    No event is searched before grid index i_quiet (the arrival of the load's wave front at the
-    interface: the continuum interface is at rest until then, only truncation ringing moves it).
-    Returns (n_events, status, t_stop): status 0 complete, 1 chatter (more than max_rate events
-    within 1 ms), 2 event capacity exhausted.
+@njit(cache=True, inline="always")
+def _search_bounds(s, M, tab, wr, wi, phy, p_hi):
+    """(k2, reach): the curvature bound |f''| <= k2 of the event function of state s while
+    P(t) <= p_hi, and the largest excursion of its oscillating part."""
+    k2, reach = 0.0, 0.0
+    for j in range(M):
+        amp = np.sqrt(wr[j] * wr[j] + wi[j] * wi[j])
+        om = tab.omega[s, j]
+        k2 += abs(tab.a[s, j]) * om * om * amp
+        reach += abs(tab.a[s, j]) * amp
+    k2 += abs(tab.f1[s]) * phy.alpha * phy.alpha * p_hi
+    return k2, reach
+
+
+@njit(cache=True)
+def run_loop(tab, prj, phy, ctl, smp, work, ev, s, wr, wi, N):
+    """Run from t = 0 (state s, amplitudes wr + i wi) to ctl.i_end dt, filling the event table ev.
+
+    tab: kernel.StateTables, prj: Projections, phy: Physics, ctl: Control, smp: kernel.Sampling,
+    work: kernel.Workspace shared by every search of the run; N modes per cylinder.  No event is
+    searched before grid index ctl.i_quiet (the arrival of the load's wave front at the interface:
+    the continuum interface is at rest until then, only truncation ringing moves it).
+    Returns (n_events, status, t_stop): status DONE, CHATTER (more than ctl.max_rate events within
+    1 ms), CAPACITY (event table full), NONFINITE (the state became NaN/inf) or STALLED (an event
+    search certified nothing: the tables or the load are beyond what the bound can handle).
     """
-    Mmax = omega.shape[1]
-    q, qd = np.zeros(Mmax), np.zeros(Mmax)
-    qn, qdn = np.zeros(Mmax), np.zeros(Mmax)
-    QA, QB, RA, RB = np.zeros((N, 2)), np.zeros((N, 2)), np.zeros((N, 2)), np.zeros((N, 2))
+    Mmax = tab.omega.shape[1]
+    scratch = (np.zeros(Mmax), np.zeros(Mmax), np.zeros(Mmax), np.zeros(Mmax),
+               np.zeros((N, 2)), np.zeros((N, 2)), np.zeros((N, 2)), np.zeros((N, 2)))
+    dt, alpha = ctl.dt, phy.alpha
     t, i_next, n_ev, peak = 0.0, 1, 0, -np.inf
-    cap = ev_t.shape[0]
+    t_guard, resumed = 0.0, False
+    cap = ev.time.shape[0]
     while True:
-        M = Ms[s]
-        om = omega[s, :M]
+        M = tab.Ms[s]
         P = np.exp(alpha * t)
-        f_now = _value(s, M, W, X0, X1, wr, P, 0)
-        sgn = 1.0 if (paper or f_now > 0.0) else -1.0
-        k2, reach = 0.0, 0.0
-        for j in range(M):
-            amp = np.sqrt(wr[j] * wr[j] + wi[j] * wi[j])
-            k2 += abs(a[s, j]) * om[j] * om[j] * amp
-            reach += abs(a[s, j]) * amp
-        f1 = X1[s, 0]
-        k2 += abs(f1) * alpha * alpha * p_hi
-        can = sgn < 0 or X0[s, 0] + min(f1 * p_hi, f1 * p_lo) - reach <= 0.0
-        t_guard = t + guard_s[s]  # a disarmed search ends here, whatever the grid (n-independent)
-        i_lim = i_end if sgn > 0 else min(i_end, int(np.ceil(t_guard / dt)))
-        pap = paper
-        if i_next <= i_quiet:
-            sgn, can, pap, i_lim = 1.0, False, False, min(i_end, i_quiet)
+        f_now = _value(s, M, prj.W, prj.X0, prj.X1, wr, P, 0)
+        sgn = 1.0 if (ctl.paper or f_now > 0.0) else -1.0
+        p_lo, p_hi, t_cap = _load_bounds(alpha, t)
+        k2, reach = _search_bounds(s, M, tab, wr, wi, phy, p_hi)
+        f1 = tab.f1[s]
+        can = sgn < 0 or tab.f0[s] + min(f1 * p_hi, f1 * p_lo) - reach <= 0.0
+        if not (sgn < 0 and resumed):
+            t_guard = t + prj.guard_s[s]  # a disarmed search ends here, whatever the grid (n-independent)
+        resumed = False
+        i_lim = ctl.i_end if sgn > 0 else min(ctl.i_end, int(np.ceil(t_guard / dt)))
+        if t_cap < ctl.i_end * dt:  # growing or decaying load: bounds hold up to t_cap only
+            i_lim = max(i_next, min(i_lim, int(np.floor(t_cap / dt))))
+        pap = ctl.paper
+        if i_next <= ctl.i_quiet:
+            sgn, can, pap, i_lim = 1.0, False, False, min(ctl.i_end, ctl.i_quiet)
         wrv, wiv = wr[:M], wi[:M]
-        code, te, ilast, pk, sgn_out, t_arm = advance(
-            wrv, wiv, om, cr[s, :M], ci[s, :M], dyr[s], dyi[s], work, kn[s],
-            a[s, :M], b[s, :M], X0[s, 0], f1, alpha, dt, t, i_next, i_lim, pap, closing, sgn, k2, can,
-            tol, hmin, wre[s], wim[s], x0s[s], x1s[s], out, s_i0, s_every)
+        code, te, ilast, pk, sgn_out, t_arm = advance(wrv, wiv, s, tab, smp, work, alpha, dt, t, i_next, i_lim,
+                                                      pap, ctl.closing, sgn, k2, can, ctl.tol, ctl.hmin)
         peak = max(peak, pk)
         forced = 0
+        if code != EVENT_FOUND and code != EVENT_NONE:
+            return n_ev, NONFINITE if code == STATE_NONFINITE else STALLED, ilast * dt
         if code == EVENT_NONE:
-            if ilast >= i_end:
-                return n_ev, 0, i_end * dt
-            if sgn_out > 0:
-                t, i_next = ilast * dt, ilast + 1
+            if ilast >= ctl.i_end:
+                return n_ev, DONE, ctl.i_end * dt
+            if sgn_out > 0 or ilast * dt < t_guard - 0.5 * dt:  # armed, or a stretch cut at t_cap
+                # a disarmed stretch cut at t_cap goes on under the same arming guard
+                t, i_next, resumed = ilast * dt, ilast + 1, sgn_out < 0
                 continue
             te, forced = min(t_guard, ilast * dt), 1
         # amplitudes at the event time
-        rotate_in_place(wrv, wiv, om, te - ilast * dt)
+        rotate_in_place(wrv, wiv, tab.omega[s, :M], te - ilast * dt)
         P = np.exp(alpha * te)
         ns = CON if s == SEP else SEP
-        ev_t[n_ev] = te
-        ev_kind[n_ev] = 1 if s == SEP else 2
-        ev_u1[n_ev] = _value(s, M, W, X0, X1, wr, P, 1)
-        ev_u2[n_ev] = _value(s, M, W, X0, X1, wr, P, 2)
-        ev_peak[n_ev] = max(peak, 0.0) if s == CON else np.nan
-        ev_eb[n_ev] = _energy(s, M, omega, part, wr, wi, P, alpha, a1u, p0, a1, b1, delta, kp, kd, rho)
-        _to_q(s, M, omega, part, wr, wi, P, alpha, q, qd)
-        _project(s, N, q, qd, qn, qdn, PIT, POT, vecs, p0 * P, p0 * alpha * P, delta, QA, QB, RA, RB)
-        Mn = Ms[ns]
-        wr[:] = 0.0
-        wi[:] = 0.0
-        _to_w(ns, Mn, omega, part, qn, qdn, P, alpha, wr, wi)
-        ev_ea[n_ev] = _energy(ns, Mn, omega, part, wr, wi, P, alpha, a1u, p0, a1, b1, delta, kp, kd, rho)
-        ev_arm[n_ev] = (t_arm - t) if t_arm >= 0.0 else 0.0
-        ev_forced[n_ev] = forced
+        _record(ev, n_ev, s, M, te, peak, t_arm, t, forced, tab, prj, phy, wr, wi, P)
+        _switch(s, ns, N, tab, prj, phy, wr, wi, P, scratch)
+        ev.energy_after[n_ev] = _energy(ns, tab.Ms[ns], tab.omega, wr, wi, P, prj, phy)
+        if not np.isfinite(ev.energy_after[n_ev]) and alpha == 0.0:
+            return n_ev + 1, NONFINITE, te
         n_ev += 1
         peak = -np.inf
         s, t = ns, te
         i_next = ilast + 1 if te >= ilast * dt else ilast
-        if n_ev > max_rate and te - ev_t[n_ev - 1 - max_rate] < 1e-3:
-            return n_ev, 1, te
+        if n_ev > ctl.max_rate and te - ev.time[n_ev - 1 - ctl.max_rate] < 1e-3:
+            return n_ev, CHATTER, te
         if n_ev >= cap:
-            return n_ev, 2, te
+            return n_ev, CAPACITY, te

@@ -14,6 +14,7 @@ mode loops vectorise; x[:, :M] would be typed 'A' and not).
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 import numpy as np
 from numba import njit
@@ -23,7 +24,24 @@ from cylimpact import numba_cache  # noqa: F401  (cache directory keyed by the k
 
 RESYNC = 1024          # steps between exact re-evaluations of the rotation recurrence
 CIS_MAX_ARG = 1.0e6    # |x| up to which cis() is accurate to 2 ulp (Cody-Waite reduction exact)
-EVENT_NONE, EVENT_FOUND = 0, 1
+# advance() outcomes: no event up to the end of the stretch, an event, a non-finite state, or an
+# event search whose curvature bound certifies nothing (it would bisect 2^levels pieces per step)
+EVENT_NONE, EVENT_FOUND, STATE_NONFINITE, SEARCH_STALLED = 0, 1, 2, 3
+SEARCH_NODE_BUDGET = 4096  # midpoints one search may evaluate before it gives up (SEARCH_STALLED)
+GAVE_UP = -2.0             # first_root_dyadic's result when the budget ran out
+
+# The per-state tables of a run, each with a leading axis of 2 states (0 separated, 1 contact) and
+# padded to the larger mode count Mmax; row views x[s, :M] are C-contiguous (see module doc).
+#   Ms (2,) modes per state; omega (2, Mmax) rad/s; cr, ci: cos/sin(omega dt); dyr, dyi
+#   (2, levels, Mmax): exp(i omega dt / 2^(k+1)); kn (2,): first Newton level; a, b (2, Mmax): the
+#   event function's weights on Re w and Im w; f0, f1 (2,): its constant and P(t) parts.
+StateTables = namedtuple("StateTables", "Ms omega cr ci dyr dyi kn a b f0 f1")
+# What advance() records: sample weights (2, Q, Mmax) on Re w and Im w, constant and P(t) parts
+# (2, Q), the output array (n_samples, Q), and the grid indices i0 + k every of the samples.
+Sampling = namedtuple("Sampling", "wre wim x0 x1 out i0 every")
+# Scratch of the event search: amplitude slots, the stack of sub-intervals, the free-slot list,
+# and the amplitudes at the start of a stretch.
+Workspace = namedtuple("Workspace", "ws_r ws_i st_l st_f st_k st_s free ref_r ref_i")
 
 # pi/2 in three parts of <= 32 significant bits (fdlibm's pio2_1, pio2_2, pio2_3): q * part is
 # exact for |q| < 2^21, and pi/2 - sum(parts) = 8.5e-32.
@@ -183,21 +201,23 @@ def _newton(wr, wi, omega, a, b, f0, f1, alpha, sgn, l, h, fl, dl, tol):
 
 
 def make_workspace(levels, M):
-    """Scratch arrays of the event search for dyadic depth `levels` and up to M modes.
+    """Scratch arrays (Workspace) of the event search for dyadic depth `levels` and up to M modes.
 
     (ws_r, ws_i): amplitude slots, (levels + 3, M); stack of sub-intervals: left ends (s), end
     values and width (f_l, f'_l, f_r, f'_r, h), levels, slot indices; the free-slot list; (ref_r, ref_i): the
     amplitudes at the start of a stretch between events, (M,).
     """
     n = levels + 3
-    return (np.empty((n, M)), np.empty((n, M)), np.empty(n), np.empty((n, 5)),
-            np.empty(n, np.int64), np.empty(n, np.int64), np.empty(n, np.int64), np.empty(M), np.empty(M))
+    return Workspace(np.empty((n, M)), np.empty((n, M)), np.empty(n), np.empty((n, 5)),
+                     np.empty(n, np.int64), np.empty(n, np.int64), np.empty(n, np.int64), np.empty(M),
+                     np.empty(M))
 
 
 @njit(cache=True)
 def first_root_dyadic(work, M, dyr, dyi, a, b, f0, f1, alpha, sgn, k2, l, dt, tmin,
                       fl, dl, fr, dr, omega, kn, tol):
-    """First time in (tmin, l + dt] where the signed event function reaches <= 0, or -1.0 if none.
+    """First time in (tmin, l + dt] where the signed event function reaches <= 0; -1.0 if none,
+    GAVE_UP if more than SEARCH_NODE_BUDGET midpoints were needed (the bound certifies nothing).
 
     The amplitudes at l must be in slot 0 of the workspace (work[0][0, :M], work[1][0, :M]); slot 0
     is only read.  The grid step [l, l + dt] is bisected depth first, left half first; a
@@ -209,7 +229,7 @@ def first_root_dyadic(work, M, dyr, dyi, a, b, f0, f1, alpha, sgn, k2, l, dt, tm
     start).  From level kn on (width small enough for a Taylor rotation), a bracket on which f is
     certified monotone is closed by Newton instead of further bisection.
     """
-    ws_r, ws_i, st_l, st_f, st_k, st_s, free = work[0], work[1], work[2], work[3], work[4], work[5], work[6]
+    ws_r, ws_i, st_l, st_f, st_k, st_s, free = work.ws_r, work.ws_i, work.st_l, work.st_f, work.st_k, work.st_s, work.free
     K = dyr.shape[0]
     nfree = 0
     for k in range(ws_r.shape[0] - 1, 0, -1):
@@ -220,6 +240,7 @@ def first_root_dyadic(work, M, dyr, dyi, a, b, f0, f1, alpha, sgn, k2, l, dt, tm
     st_k[0] = 0
     st_s[0] = 0
     top = 1
+    nodes = 0
     while top > 0:
         top -= 1
         l = st_l[top]
@@ -244,6 +265,9 @@ def first_root_dyadic(work, M, dyr, dyi, a, b, f0, f1, alpha, sgn, k2, l, dt, tm
             continue
         nfree -= 1
         nw = free[nfree]
+        nodes += 1
+        if nodes > SEARCH_NODE_BUDGET:
+            return GAVE_UP
         m = l + 0.5 * h
         fm, dm = _eval_rotated(ws_r[sl, :M], ws_i[sl, :M], ws_r[nw, :M], ws_i[nw, :M], dyr[k, :M], dyi[k, :M], 1.0, a, b)
         p = 1.0 if alpha == 0.0 else np.exp(alpha * m)
@@ -312,28 +336,57 @@ def _sample(wr, wi, wre, wim, x0, x1, p, out, k):
         out[k, q] = v
 
 
+@njit(cache=True, inline="always")
+def _search_step(wr, wi, M, s, tab, work, alpha, sgn, k2, fp, dp, tp, fi, di, t, dt, first, hmin, tol):
+    """Certified search of the grid step [t - dt, t] (amplitudes at t in wr, wi) for the first
+    time the signed event function reaches 0.  Returns (t_root or -1.0, sgn, t_armed or -1.0): a
+    disarmed search (sgn < 0) that finds f turning positive re-arms and searches on."""
+    omega, dyr, dyi, a, b = tab.omega[s, :M], tab.dyr[s], tab.dyi[s], tab.a[s, :M], tab.b[s, :M]
+    f0, f1, kn = tab.f0[s], tab.f1[s], tab.kn[s]
+    K = dyr.shape[0]
+    # amplitudes one step back (analytic continuation) into slot 0 of the search
+    fl, dl = _eval_rotated(wr, wi, work.ws_r[0, :M], work.ws_i[0, :M], tab.cr[s, :M], tab.ci[s, :M], -1.0, a, b)
+    tl = t - dt
+    pl = 1.0 if alpha == 0.0 else np.exp(alpha * tl)
+    fl, dl = sgn * (f0 + f1 * pl + fl), sgn * (f1 * alpha * pl + dl)
+    tmin = _start_point(tp, fp, dp, k2, tl, dt, K) if first else tl
+    tr = first_root_dyadic(work, M, dyr, dyi, a, b, f0, f1, alpha, sgn, k2, tl, dt, tmin,
+                           fl, dl, fi, di, omega, kn, tol)
+    if tr < 0.0 or sgn > 0:
+        return tr, sgn, -1.0
+    # disarmed search: f has become positive at tr; look on for f <= 0
+    tmin = _align(tr + hmin, tl, dt, K)
+    tr2 = -1.0
+    if tmin < t:
+        tr2 = first_root_dyadic(work, M, dyr, dyi, a, b, f0, f1, alpha, 1.0, k2, tl, dt, tmin,
+                                -fl, -dl, -fi, -di, omega, kn, tol)
+    return tr2, 1.0, tr
+
+
 @njit(cache=True)
-def advance(wr, wi, omega, cr, ci, dyr, dyi, work, kn, a, b, f0, f1, alpha, dt, t_s, i0, i_end,
-            paper, closing, sgn, k2, can_event, tol, hmin,
-            wre, wim, x0, x1, out, s_i0, s_every):
-    """Step the state from time t_s (s) along the grid t_i = i dt, i = i0..i_end, to the first event.
+def advance(wr, wi, s, tab, smp, work, alpha, dt, t_s, i0, i_end, paper, closing, sgn, k2, can_event,
+            tol, hmin):
+    """Step state s from time t_s (s) along the grid t_i = i dt, i = i0..i_end, to the first event.
 
     i0 is the first grid index after t_s (passed explicitly: floor(t_s/dt) is not exact).
-    dyr/dyi: (levels, >= M) rotation factors of the dyadic search; work: make_workspace(levels, >= M);
-    wre/wim: (quantities, >= M) sample weights.  The recurrence is re-synchronised exactly every
-    RESYNC steps.
+    tab: StateTables, smp: Sampling, work: Workspace (make_workspace(levels, >= M)).  The
+    recurrence is re-synchronised exactly every RESYNC steps.  sgn = -1 is a disarmed search (the
+    event function starts on the wrong side after a projection); can_event False: no search.
 
     On return wr, wi hold the amplitudes at grid time i_last * dt.  Returns
-    (status, t_event, i_last, peak, sgn, t_armed): status EVENT_FOUND with the event time, or
-    EVENT_NONE at i_end; peak is the largest unsigned event function at the grid points visited;
-    sgn/t_armed report a disarmed search (sgn = -1) that became armed at t_armed (-1.0 if not).
-    Samples of the quantities (wre, wim, x0, x1) go to out[k] at grid points s_i0 + k s_every.
+    (status, t_event, i_last, peak, sgn, t_armed): status EVENT_FOUND with the event time,
+    EVENT_NONE at i_end, STATE_NONFINITE or SEARCH_STALLED (watchdogs) at i_last; peak is the
+    largest unsigned event function at the grid points visited; sgn/t_armed report a disarmed
+    search that became armed at t_armed (-1.0 if not).  Samples go to smp.out[k] at grid points
+    smp.i0 + k smp.every.
     """
-    M = wr.shape[0]
-    wr0, wi0 = work[7][:M], work[8][:M]
+    M = tab.Ms[s]
+    omega, cr, ci, a, b = tab.omega[s, :M], tab.cr[s, :M], tab.ci[s, :M], tab.a[s, :M], tab.b[s, :M]
+    f0, f1 = tab.f0[s], tab.f1[s]
+    wre, wim, x0, x1, out = smp.wre[s], smp.wim[s], smp.x0[s], smp.x1[s], smp.out
+    wr0, wi0 = work.ref_r[:M], work.ref_i[:M]
     wr0[:] = wr
     wi0[:] = wi
-    ws_r, ws_i = work[0], work[1]
     tp = t_s
     f, d = _sums(wr, wi, a, b)          # exact values at t_s (amplitudes given there)
     p = np.exp(alpha * t_s)
@@ -351,34 +404,26 @@ def advance(wr, wi, omega, cr, ci, dyr, dyi, work, kn, a, b, f0, f1, alpha, dt, 
         p = 1.0 if alpha == 0.0 else np.exp(alpha * t)
         fi = sgn * (f0 + f1 * p + f)
         di = sgn * (f1 * alpha * p + d)
+        if not (np.isfinite(fi) and np.isfinite(di)):
+            return STATE_NONFINITE, -1.0, i, peak, sgn, t_armed
         if paper:
             if fi <= 0.0 and (not closing or di < 0.0):
-                k = _sample_slot(i, s_i0, s_every, n_out)
+                k = _sample_slot(i, smp.i0, smp.every, n_out)
                 if k >= 0:
                     _sample(wr, wi, wre, wim, x0, x1, p, out, k)  # pre-event state
                 return EVENT_FOUND, t, i, peak, sgn, t_armed
         elif can_event and (fi <= 0.0 or not _excluded(fp, dp, fi, di, t - tp, k2)):
-            # amplitudes one step back (analytic continuation) into slot 0 of the search
-            fl, dl = _eval_rotated(wr, wi, ws_r[0, :M], ws_i[0, :M], cr, ci, -1.0, a, b)
-            tl = t - dt
-            pl = 1.0 if alpha == 0.0 else np.exp(alpha * tl)
-            fl, dl = sgn * (f0 + f1 * pl + fl), sgn * (f1 * alpha * pl + dl)
-            tmin = _start_point(tp, fp, dp, k2, tl, dt, dyr.shape[0]) if i == i0 else tl
-            tr = first_root_dyadic(work, M, dyr, dyi, a, b, f0, f1, alpha, sgn, k2, tl, dt, tmin,
-                                   fl, dl, fi, di, omega, kn, tol)
-            if tr >= 0.0 and sgn > 0:
+            tr, sgn_new, ta = _search_step(wr, wi, M, s, tab, work, alpha, sgn, k2, fp, dp, tp, fi, di,
+                                           t, dt, i == i0, hmin, tol)
+            if tr == GAVE_UP:
+                return SEARCH_STALLED, -1.0, i, peak, sgn, t_armed
+            if ta >= 0.0:
+                t_armed = ta
+            if sgn_new != sgn:
+                sgn, fi, di = sgn_new, -fi, -di
+            if tr >= 0.0:
                 return EVENT_FOUND, tr, i, peak, sgn, t_armed
-            if tr >= 0.0:  # disarmed search: f has become positive at tr; look on for f <= 0
-                sgn = 1.0
-                t_armed = tr
-                fi, di, fl, dl = -fi, -di, -fl, -dl
-                tmin = _align(tr + hmin, tl, dt, dyr.shape[0])
-                if tmin < t:
-                    tr2 = first_root_dyadic(work, M, dyr, dyi, a, b, f0, f1, alpha, sgn, k2, tl, dt, tmin,
-                                            fl, dl, fi, di, omega, kn, tol)
-                    if tr2 >= 0.0:
-                        return EVENT_FOUND, tr2, i, peak, sgn, t_armed
-        k = _sample_slot(i, s_i0, s_every, n_out)
+        k = _sample_slot(i, smp.i0, smp.every, n_out)
         if k >= 0:
             _sample(wr, wi, wre, wim, x0, x1, p, out, k)
         val = sgn * fi

@@ -15,15 +15,22 @@ import warnings
 import numpy as np
 
 from cylimpact.solvers.modal import event_loop
-from cylimpact.solvers.modal.kernel import make_workspace
+from cylimpact.solvers.modal.kernel import Sampling, StateTables, make_workspace
 from cylimpact.model.lame import contact_pressure_coefficients
 from cylimpact.model.case import QUANTITIES, SeriesSpec
-from cylimpact.solvers.base import EVENT_KEYS, IMPACT, SEPARATION, ChatterWarning, Run  # noqa: F401  (re-exported)
+from cylimpact.solvers.base import (EVENT_KEYS, IMPACT, SEPARATION, ChatterWarning, Run,  # noqa: F401
+                                   SolverStopWarning)
 from cylimpact.solvers.modal.model import ModalModel, State
 
 EVENT_TOL_S = 5e-13       # event time tolerance (s): last bisection bracket, or the Newton step
 MIN_SUBSTEP_S = 1e-12     # smallest interval the certified search subdivides (s)
 ARM_GUARD_PERIODS = 4     # disarmed search lasts at most this many periods of the top mode
+STATUS = {event_loop.DONE: "complete", event_loop.CHATTER: "chatter", event_loop.CAPACITY: "chatter",
+          event_loop.NONFINITE: "nonfinite", event_loop.STALLED: "stalled"}
+STATUS_REASON = {
+    "nonfinite": "the state became NaN or infinite (load exp(alpha t) or the eigen-tables out of range)",
+    "stalled": "the event search could not certify any step (curvature bound far above the event function: "
+               "damaged eigen-tables or a load beyond what the bound handles)"}
 
 
 def time_step(model: ModalModel, n: int) -> float:
@@ -68,30 +75,37 @@ def _pad(rows, M, fill=0.0):
     return out
 
 
-def _packed_states(model: ModalModel, dt, quantities):
-    """Arrays of shape (2, Mmax, ...) for event_loop.run_loop (state 0 separated, 1 contact)."""
+def _state_tables(model: ModalModel, dt):
+    """kernel.StateTables and event_loop.Projections of both states (0 separated, 1 contact)."""
     sts = (model.separated, model.contact)
     M = len(model.separated.omega)
     levels = max(1, int(np.ceil(np.log2(dt / EVENT_TOL_S))))
     omega = _pad([st.omega for st in sts], M, 1.0)
     ang = omega[:, None, :] * dt / 2.0 ** np.arange(1, levels + 1)[None, :, None]
-    samp = [_sample_weights(st, quantities, model.alpha, M) for st in sts]
     W = np.zeros((2, 4, M))
     for k, st in enumerate(sts):
         W[k, :, :len(st.omega)] = st.W
-    return dict(
-        Ms=np.array([len(st.omega) for st in sts]), omega=omega,
-        part=_pad([st.particular for st in sts], M), W=W,
-        X0=np.array([st.X0 for st in sts]), X1=np.array([st.X1_eff for st in sts]),
-        a1u=np.array([st.a1_u for st in sts], dtype=float),
-        cr=np.cos(omega * dt), ci=np.sin(omega * dt), dyr=np.cos(ang), dyi=np.sin(ang),
-        work=make_workspace(levels, M),
+    X0, X1 = np.array([st.X0 for st in sts]), np.array([st.X1_eff for st in sts])
+    tab = StateTables(
+        Ms=np.array([len(st.omega) for st in sts]), omega=omega, cr=np.cos(omega * dt), ci=np.sin(omega * dt),
+        dyr=np.cos(ang), dyi=np.sin(ang),
         # first bisection level at which a Taylor rotation (|omega s| <= 0.01) closes a bracket by Newton
         kn=np.array([min(levels, max(0, int(np.ceil(np.log2(dt * st.omega.max() / 0.01))))) for st in sts]),
-        a=W[:, 0, :].copy(), b=-W[:, 0, :] * omega,
+        a=W[:, 0, :].copy(), b=-W[:, 0, :] * omega, f0=X0[:, 0].copy(), f1=X1[:, 0].copy())
+    prj = event_loop.Projections(
+        part=_pad([st.particular for st in sts], M), W=W, X0=X0, X1=X1,
+        a1u=np.array([st.a1_u for st in sts], dtype=float),
         guard_s=np.array([ARM_GUARD_PERIODS * 2 * np.pi / st.omega.max() for st in sts]),
-        wre=np.array([x[0] for x in samp]), wim=np.array([x[1] for x in samp]),
-        x0s=np.array([x[2] for x in samp]), x1s=np.array([x[3] for x in samp]))
+        PIT=np.ascontiguousarray(model.P_IT), POT=np.ascontiguousarray(model.P_OT), vecs=_transition_vectors(model))
+    return tab, prj, make_workspace(levels, M)
+
+
+def _sampling(model: ModalModel, quantities, out, i0, every):
+    """kernel.Sampling: the weights of the requested quantities in both states, padded."""
+    M = len(model.separated.omega)
+    samp = [_sample_weights(st, quantities, model.alpha, M) for st in (model.separated, model.contact)]
+    return Sampling(np.array([x[0] for x in samp]), np.array([x[1] for x in samp]),
+                    np.array([x[2] for x in samp]), np.array([x[3] for x in samp]), out, i0, every)
 
 
 def _transition_vectors(model: ModalModel):
@@ -133,38 +147,36 @@ def run(model: ModalModel, t_end: float, n: int = 100, detection: str = "refined
     s_i1 = min(i_end, int(np.floor(min(series.t1, t_end) / dt + 1e-9)))
     n_samp = max(0, (s_i1 - s_i0) // series.every + 1) if qs else 0
     out = np.full((n_samp, max(1, len(qs))), np.nan)
-    pk = _packed_states(model, dt, qs)
+    tab, prj, work = _state_tables(model, dt)
+    smp = _sampling(model, qs, out, s_i0, series.every)
     st, q, qd = _initial_state(model)
     s0 = 0 if st.name == "separated" else 1
-    w = np.zeros(pk["omega"].shape[1], complex)
+    w = np.zeros(tab.omega.shape[1], complex)
     w[:len(st.omega)] = _w_from_q(st, q, qd, 1.0, alpha)
     wr, wi = w.real.copy(), w.imag.copy()
     if n_samp and s_i0 == 0:  # the state at t = 0
-        out[0] = pk["x0s"][s0] + pk["x1s"][s0] + pk["wre"][s0] @ wr + pk["wim"][s0] @ wi
+        out[0] = smp.x0[s0] + smp.x1[s0] + smp.wre[s0] @ wr + smp.wim[s0] @ wi
     cap = max_events_per_ms * (int(np.ceil(t_end * 1e3)) + 1) + 2
-    ev = {k: np.zeros(cap, np.int8 if k in ("kind", "forced") else float) for k in EVENT_KEYS}
+    ev = event_loop.Events(*(np.zeros(cap, np.int8 if k in ("kind", "forced") else float) for k in EVENT_KEYS))
     kp, kd = contact_pressure_coefficients(geo, mat)
-    P_IT, P_OT = np.ascontiguousarray(model.P_IT), np.ascontiguousarray(model.P_OT)
-    p_hi, p_lo = max(1.0, np.exp(alpha * t_end)), min(1.0, np.exp(alpha * t_end))
-    n_ev, code, t_stop = event_loop.run_loop(
-        pk["Ms"], model.n_modes, pk["omega"], pk["part"], pk["W"], pk["X0"], pk["X1"], pk["a1u"],
-        pk["cr"], pk["ci"], pk["dyr"], pk["dyi"], pk["work"], pk["kn"], pk["a"], pk["b"], pk["guard_s"],
-        pk["wre"], pk["wim"], pk["x0s"], pk["x1s"], out, s_i0, series.every,
-        P_IT, P_OT, _transition_vectors(model),
-        model.p0, alpha, model.delta, kp, kd, geo.a1, geo.b1, mat.rho, dt, i_end, detection == "paper",
-        impact_requires_closing, EVENT_TOL_S, MIN_SUBSTEP_S, p_hi, p_lo, max_events_per_ms,
-        int(np.floor(wave_arrival_time(model) / dt)), s0, wr, wi,
-        *(ev[k] for k in EVENT_KEYS))
-    status = {0: "complete", 1: "chatter", 2: "chatter"}[code]
-    if status != "complete":
+    phy = event_loop.Physics(model.p0, alpha, model.delta, kp, kd, geo.a1, geo.b1, mat.rho)
+    ctl = event_loop.Control(dt, i_end, detection == "paper", impact_requires_closing, EVENT_TOL_S, MIN_SUBSTEP_S,
+                             max_events_per_ms, int(np.floor(wave_arrival_time(model) / dt)))
+    n_ev, code, t_stop = event_loop.run_loop(tab, prj, phy, ctl, smp, work, ev, s0, wr, wi, model.n_modes)
+    status = STATUS[code]
+    if code in (event_loop.CHATTER, event_loop.CAPACITY):
         warnings.warn(f"more than {max_events_per_ms} events within 1 ms before t = {t_stop:.6g} s "
                       f"(delta_e = {model.delta * 1e12 / model.p0:g}, N = {model.n_modes}, n = {n}): "
                       "run stopped", ChatterWarning)
+    elif status != "complete":
+        warnings.warn(f"run stopped at t = {t_stop:.6g} s with status {status!r} "
+                      f"(delta_e = {model.delta * 1e12 / model.p0:g}, N = {model.n_modes}, n = {n}, "
+                      f"alpha = {alpha:g} 1/s): {STATUS_REASON[status]}", SolverStopWarning)
     params = {"delta_e": model.delta * 1e12 / model.p0, "N": model.n_modes, "n": n, "dt_s": dt,
               "t_end_s": t_end, "detection": detection, "impact_requires_closing": impact_requires_closing,
               "alpha_per_s": alpha, "p0_Pa": model.p0, "max_events_per_ms": max_events_per_ms}
-    res = Run(params, {k: v[:n_ev].copy() for k, v in ev.items()}, status=status, t_stop=t_stop,
-                    wall_s=time.perf_counter() - wall0, n_steps=i_end)
+    res = Run(params, {k: getattr(ev, k)[:n_ev].copy() for k in EVENT_KEYS}, status=status, t_stop=t_stop,
+              wall_s=time.perf_counter() - wall0, n_steps=i_end)
     if qs:
         res.series = {"t": (s_i0 + series.every * np.arange(n_samp)) * dt}
         res.series.update({q_: out[:, k] for k, q_ in enumerate(qs)})

@@ -22,7 +22,8 @@ RADII = {"a1": 0.2, "b1": 0.4, "b2": 0.6}
 
 
 def spec(**kw):
-    base = {"geometry": "main", "radii": RADII, "alpha": 0.0, "delta_e": [0.5], "N": [40], "n": [100],
+    base = {"geometry": "main", "radii": RADII, "material": {"lam": 8e10, "mu": 8e10, "wave_speed": 5000.0},
+            "alpha": 0.0, "delta_e": [0.5], "N": [40], "n": [100],
             "detection": "refined", "t_end_ms": 10, "series": None}
     base.update(kw)
     return base

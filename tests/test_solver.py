@@ -28,6 +28,7 @@ from cylimpact.model.material import Geometry
 from cylimpact.solvers.modal.model import build_model
 from cylimpact.solvers.fem.reference import simulate_fem, simulate_fem_welded
 from cylimpact.solvers.modal.simulate import SeriesSpec
+from cylimpact.analysis.spectra import amplitude_spectrum, find_spectral_peaks
 
 LAM = MU = 80e9
 C = 5000.0
@@ -108,9 +109,11 @@ class SingleCylinder:
         return self.u_at(r0, t) * SCALE / self.p0
 
 
-def run(N, delta_e, t_end, n=100, detection="refined", every=1, p0=P0, quantities=ALL, **kw):
+def run(N, delta_e, t_end, n=100, detection="refined", every=1, p0=P0, quantities=ALL, anti_alias=False, **kw):
+    """A modal run with series; raw (not band-limited) values unless anti_alias: these tests
+    check the solver's functionals against closed forms that hold all N modes."""
     return simulate.run(build_model(eigen(N), delta_e, p0=p0), t_end, n=n, detection=detection,
-                        series=SeriesSpec(quantities, 0.0, t_end, every), **kw)
+                        series=SeriesSpec(quantities, 0.0, t_end, every, anti_alias), **kw)
 
 
 # ----------------------------------------------------------------------------- no contact
@@ -128,6 +131,38 @@ def test_no_contact_equals_single_cylinder_modal_sum(N):
     # the closed-form Lamé value at b1 (1.25) and the truncation error of the start from rest
     assert ref.ue(B1, [0.0])[0] == pytest.approx(0.0, abs=1e-4)
     assert (ref.As * B1 + ref.Bs / B1) * SCALE / P0 == pytest.approx(1.25, rel=1e-14)
+
+
+def test_stored_series_is_the_exact_series_low_passed():
+    """Anti-aliasing (reproduction notes A22): a free-vibration run (Delta_e = 100: the inner
+    cylinder alone) stored every 12 steps (9.6 us, Nyquist 52.1 kHz) holds modes up to MHz.  The
+    stored Ue1 equals the closed-form modal sum restricted to the modes below the pass band
+    (0.8 x Nyquist = 41.7 kHz), and its spectrum has lines only at those modes; the raw samples
+    instead show the aliases of the modes above Nyquist (e.g. 99.7 kHz folded to 4.5 kHz)."""
+    N, every, t_end = 100, 12, 0.05
+    ref = SingleCylinder(eigen(N).inner, A1, B1)
+    res = run(N, 100.0, t_end, every=every, quantities=("Ue1",), anti_alias=True)
+    raw = run(N, 100.0, t_end, every=every, quantities=("Ue1",))
+    f_pass = 0.8 / (2 * every * 0.8e-6)
+    assert res.params["series_passband_hz"] == pytest.approx(f_pass)
+    keep = ref.omega / (2 * np.pi) < f_pass
+    assert keep.sum() == 4                          # 2.6, 12.9, 25.2, 37.5 kHz
+    t = res.series["t"]
+    Ur, _ = modes_and_slopes(ref.k, ref.A, A1, [B1])
+    low = (ref.As * B1 + ref.Bs / B1 - (Ur[keep, 0] * ref.c[keep]) @ np.cos(np.outer(ref.omega[keep], t)))
+    assert np.abs(res.series["Ue1"] - low * SCALE / P0).max() < 1e-11
+    lines = ref.omega[keep] / (2 * np.pi)
+    for x, clean in ((res.series["Ue1"], True), (raw.series["Ue1"], False)):
+        f, a = amplitude_spectrum(x, every * 0.8e-6, 0.0, "hann")
+        pk = find_spectral_peaks(f, a, "hann", rel_height=1e-6)
+        spurious = pk[np.min(np.abs(pk.freq_hz.to_numpy()[:, None] - lines[None, :]), axis=1) > 100.0]
+        if clean:
+            assert spurious.empty, spurious          # no line the low-passed solution lacks
+        else:  # the raw samples hold the modes above Nyquist folded into the band
+            fs = 1 / (every * 0.8e-6)
+            fm = ref.omega[ref.omega / (2 * np.pi) > fs / 2] / (2 * np.pi)
+            alias = np.abs(fm - fs * np.round(fm / fs))
+            assert sum(np.min(np.abs(alias - fp)) < 50 for fp in spurious.freq_hz) >= 3
 
 
 def test_no_contact_fem_converges_to_modal():

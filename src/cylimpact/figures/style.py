@@ -16,6 +16,7 @@ import pandas as pd  # noqa: E402
 from cylimpact.io.analysis import read_dimension_curves, read_spectra  # noqa: E402
 from cylimpact.io.runs import read_sweep  # noqa: E402
 from cylimpact.io.atomic import atomic_path  # noqa: E402
+from cylimpact.model.case import passband_hz  # noqa: E402
 
 plt.rcParams.update({"figure.dpi": 110, "savefig.dpi": 150, "font.size": 9, "axes.titlesize": 9,
                      "axes.labelsize": 9, "legend.fontsize": 8, "axes.grid": True, "grid.alpha": 0.3,
@@ -65,13 +66,25 @@ class FigureContext:
         return self.entry["sweeps"][self.order.index(sid)].get("label", "")
 
 
+def series_passband_text(spec: dict) -> str:
+    """'series band-limited to 0-41.7 kHz' for a sweep that stores series ('' otherwise)."""
+    ser = spec.get("series")
+    if not ser:
+        return ""
+    r = spec["radii"]
+    bands = sorted({passband_hz(ser["every"] * (r["b2"] - r["a1"]) / spec["material"]["wave_speed"] / n)
+                    for n in spec["n"]})
+    return "series band-limited to 0–" + "/".join(f"{b / 1e3:.3g}" for b in bands) + " kHz"
+
+
 def caption(spec: dict, extra: str = "") -> str:
     """The caption parameters of a sweep, for the figure title."""
     r = spec["radii"]
     N = ",".join(map(str, spec["N"]))
     n = ",".join(map(str, spec["n"]))
+    band = series_passband_text(spec)
     return (f"$a_1$={r['a1']} m, $b_1$={r['b1']} m, $b_2$={r['b2']} m, α={spec['alpha']} 1/s, N={N}, n={n}, "
-            f"{spec['detection']} events" + (f", {extra}" if extra else ""))
+            f"{spec['detection']} events" + (f", {band}" if band else "") + (f", {extra}" if extra else ""))
 
 
 def save(fig, png, pdf):

@@ -15,16 +15,29 @@ from cylimpact.model.material import Geometry, Material
 
 SCALE = 1e12  # Ue = u * SCALE / p0, Delta_e = Delta * SCALE / p0
 QUANTITIES = ("Ue1", "Ue2", "P2e", "V1", "V2", "contact")
+# Stored series are band-limited to 0 .. PASSBAND_FRACTION x the Nyquist frequency of their
+# sampling, so that storing every k-th step cannot alias (reproduction notes A22).
+PASSBAND_FRACTION = 0.8
+
+
+def passband_hz(sample_dt: float) -> float:
+    """Upper edge (Hz) of the pass band of a series sampled every sample_dt (s)."""
+    return PASSBAND_FRACTION / (2.0 * sample_dt)
 
 
 @dataclass
 class SeriesSpec:
-    """Time series to record: quantities (QUANTITIES), window t0..t1 (s), every k steps."""
+    """Time series to record: quantities (QUANTITIES), window t0..t1 (s), every k solver steps.
+
+    anti_alias (default): the stored values are band-limited to passband_hz(sample interval);
+    False stores the raw values at the sample times (aliased whenever the solution holds
+    frequencies above the Nyquist frequency of the sampling; for tests and comparisons)."""
 
     quantities: tuple = ()
     t0: float = 0.0
     t1: float = np.inf
     every: int = 1
+    anti_alias: bool = True
 
 
 @dataclass(frozen=True)

@@ -17,7 +17,7 @@ import numpy as np
 from cylimpact.solvers.modal import event_loop
 from cylimpact.solvers.modal.kernel import Sampling, StateTables, make_workspace
 from cylimpact.model.lame import contact_pressure_coefficients
-from cylimpact.model.case import QUANTITIES, SeriesSpec
+from cylimpact.model.case import QUANTITIES, SeriesSpec, passband_hz
 from cylimpact.solvers.base import (EVENT_KEYS, IMPACT, SEPARATION, ChatterWarning, Run,  # noqa: F401
                                    SolverStopWarning)
 from cylimpact.solvers.modal.model import ModalModel, State
@@ -49,8 +49,11 @@ def _w_from_q(st: State, q, qd, P, alpha):
     return (q - st.particular * P) - 1j * (qd - st.particular * alpha * P) / st.omega
 
 
-def _sample_weights(st: State, quantities, alpha, M):
-    """(wre, wim, x0, x1) rows for the requested quantities in state st, padded to M columns."""
+def _sample_weights(st: State, quantities, alpha, M, omega_cut=np.inf):
+    """(wre, wim, x0, x1) rows for the requested quantities in state st, padded to M columns.
+
+    Modes above omega_cut (rad/s) get weight 0: the stored series is the exact solution
+    low-passed in mode space (the quasi-static part and every mode below the cut are kept)."""
     m = len(st.omega)
     Q = max(1, len(quantities))
     wre, wim = np.zeros((Q, M)), np.zeros((Q, M))
@@ -65,6 +68,9 @@ def _sample_weights(st: State, quantities, alpha, M):
             wim[k, :m], x1[k] = -st.W[r] * st.omega, st.X1_eff[r] * alpha
         else:  # contact flag
             x0[k] = 1.0 if st.name == "contact" else 0.0
+    above = np.flatnonzero(st.omega > omega_cut)
+    wre[:, above] = 0.0
+    wim[:, above] = 0.0
     return wre, wim, x0, x1
 
 
@@ -100,10 +106,10 @@ def _state_tables(model: ModalModel, dt):
     return tab, prj, make_workspace(levels, M)
 
 
-def _sampling(model: ModalModel, quantities, out, i0, every):
+def _sampling(model: ModalModel, quantities, out, i0, every, omega_cut):
     """kernel.Sampling: the weights of the requested quantities in both states, padded."""
     M = len(model.separated.omega)
-    samp = [_sample_weights(st, quantities, model.alpha, M) for st in (model.separated, model.contact)]
+    samp = [_sample_weights(st, quantities, model.alpha, M, omega_cut) for st in (model.separated, model.contact)]
     return Sampling(np.array([x[0] for x in samp]), np.array([x[1] for x in samp]),
                     np.array([x[2] for x in samp]), np.array([x[3] for x in samp]), out, i0, every)
 
@@ -148,7 +154,8 @@ def run(model: ModalModel, t_end: float, n: int = 100, detection: str = "refined
     n_samp = max(0, (s_i1 - s_i0) // series.every + 1) if qs else 0
     out = np.full((n_samp, max(1, len(qs))), np.nan)
     tab, prj, work = _state_tables(model, dt)
-    smp = _sampling(model, qs, out, s_i0, series.every)
+    f_pass = passband_hz(series.every * dt) if series.anti_alias else np.inf
+    smp = _sampling(model, qs, out, s_i0, series.every, 2 * np.pi * f_pass)
     st, q, qd = _initial_state(model)
     s0 = 0 if st.name == "separated" else 1
     w = np.zeros(tab.omega.shape[1], complex)
@@ -172,9 +179,11 @@ def run(model: ModalModel, t_end: float, n: int = 100, detection: str = "refined
         warnings.warn(f"run stopped at t = {t_stop:.6g} s with status {status!r} "
                       f"(delta_e = {model.delta * 1e12 / model.p0:g}, N = {model.n_modes}, n = {n}, "
                       f"alpha = {alpha:g} 1/s): {STATUS_REASON[status]}", SolverStopWarning)
-    params = {"delta_e": model.delta * 1e12 / model.p0, "N": model.n_modes, "n": n, "dt_s": dt,
+    params = {"solver": "modal", "delta_e": model.delta * 1e12 / model.p0, "N": model.n_modes, "n": n, "dt_s": dt,
               "t_end_s": t_end, "detection": detection, "impact_requires_closing": impact_requires_closing,
               "alpha_per_s": alpha, "p0_Pa": model.p0, "max_events_per_ms": max_events_per_ms}
+    if qs:
+        params.update({"series_sample_dt_s": series.every * dt, "series_passband_hz": f_pass})
     res = Run(params, {k: getattr(ev, k)[:n_ev].copy() for k in EVENT_KEYS}, status=status, t_stop=t_stop,
               wall_s=time.perf_counter() - wall0, n_steps=i_end)
     if qs:

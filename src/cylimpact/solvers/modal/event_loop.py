@@ -29,10 +29,10 @@ Projections = namedtuple("Projections", "part W X0 X1 a1u guard_s PIT POT vecs")
 # Load and geometry of the energy audit (SI): p0 (Pa), alpha (1/s), delta (m), kp, kd (contact
 # pressure coefficients), a1, b1 (m), rho (kg/m^3).
 Physics = namedtuple("Physics", "p0 alpha delta kp kd a1 b1 rho")
-# Run control: dt (s), i_end (last grid index), paper detection, closing rule, event tolerance and
-# smallest sub-step (s), chatter cap (events/ms), i_quiet (no search before it: the load's wave
-# front has not reached the interface).
-Control = namedtuple("Control", "dt i_end paper closing tol hmin max_rate i_quiet")
+# Run control: dt (s), i_start and i_end (grid indices of the start state and of the end), paper
+# detection, closing rule, event tolerance and smallest sub-step (s), chatter cap (events/ms),
+# i_quiet (no search before it: the load's wave front has not reached the interface).
+Control = namedtuple("Control", "dt i_start i_end paper closing tol hmin max_rate i_quiet")
 LOAD_GROWTH = 2.0  # a stretch between searches' bounds spans at most this factor of P(t) = exp(alpha t)
 # The event table being filled (capacity = length of each column; solvers.base.EVENT_KEYS order).
 Events = namedtuple("Events", "time kind Ue1 Ue2 P2e_peak energy_before energy_after arm_delay forced")
@@ -152,21 +152,23 @@ def _search_bounds(s, M, tab, wr, wi, phy, p_hi):
 
 @njit(cache=True)
 def run_loop(tab, prj, phy, ctl, smp, work, ev, s, wr, wi, N):
-    """Run from t = 0 (state s, amplitudes wr + i wi) to ctl.i_end dt, filling the event table ev.
+    """Run from t = ctl.i_start dt (state s, amplitudes wr + i wi there) to ctl.i_end dt, filling
+    the event table ev from row 0; on return wr, wi hold the state at the stop.
 
     tab: kernel.StateTables, prj: Projections, phy: Physics, ctl: Control, smp: kernel.Sampling,
     work: kernel.Workspace shared by every search of the run; N modes per cylinder.  No event is
     searched before grid index ctl.i_quiet (the arrival of the load's wave front at the interface:
     the continuum interface is at rest until then, only truncation ringing moves it).
-    Returns (n_events, status, t_stop): status DONE, CHATTER (more than ctl.max_rate events within
-    1 ms), CAPACITY (event table full), NONFINITE (the state became NaN/inf) or STALLED (an event
-    search certified nothing: the tables or the load are beyond what the bound can handle).
+    Returns (n_events, status, t_stop, s_stop): status DONE, CHATTER (more than ctl.max_rate events
+    within 1 ms), CAPACITY (event table full), NONFINITE (the state became NaN/inf) or STALLED (an
+    event search certified nothing: the tables or the load are beyond what the bound can handle);
+    s_stop is the state (SEP or CON) at the stop.
     """
     Mmax = tab.omega.shape[1]
     scratch = (np.zeros(Mmax), np.zeros(Mmax), np.zeros(Mmax), np.zeros(Mmax),
                np.zeros((N, 2)), np.zeros((N, 2)), np.zeros((N, 2)), np.zeros((N, 2)))
     dt, alpha = ctl.dt, phy.alpha
-    t, i_next, n_ev, peak = 0.0, 1, 0, -np.inf
+    t, i_next, n_ev, peak = ctl.i_start * dt, ctl.i_start + 1, 0, -np.inf
     t_guard, resumed = 0.0, False
     cap = ev.time.shape[0]
     while True:
@@ -193,10 +195,10 @@ def run_loop(tab, prj, phy, ctl, smp, work, ev, s, wr, wi, N):
         peak = max(peak, pk)
         forced = 0
         if code != EVENT_FOUND and code != EVENT_NONE:
-            return n_ev, NONFINITE if code == STATE_NONFINITE else STALLED, ilast * dt
+            return n_ev, NONFINITE if code == STATE_NONFINITE else STALLED, ilast * dt, s
         if code == EVENT_NONE:
             if ilast >= ctl.i_end:
-                return n_ev, DONE, ctl.i_end * dt
+                return n_ev, DONE, ctl.i_end * dt, s
             if sgn_out > 0 or ilast * dt < t_guard - 0.5 * dt:  # armed, or a stretch cut at t_cap
                 # a disarmed stretch cut at t_cap goes on under the same arming guard
                 t, i_next, resumed = ilast * dt, ilast + 1, sgn_out < 0
@@ -210,12 +212,12 @@ def run_loop(tab, prj, phy, ctl, smp, work, ev, s, wr, wi, N):
         _switch(s, ns, N, tab, prj, phy, wr, wi, P, scratch)
         ev.energy_after[n_ev] = _energy(ns, tab.Ms[ns], tab.omega, wr, wi, P, prj, phy)
         if not np.isfinite(ev.energy_after[n_ev]) and alpha == 0.0:
-            return n_ev + 1, NONFINITE, te
+            return n_ev + 1, NONFINITE, te, ns
         n_ev += 1
         peak = -np.inf
         s, t = ns, te
         i_next = ilast + 1 if te >= ilast * dt else ilast
         if n_ev > ctl.max_rate and te - ev.time[n_ev - 1 - ctl.max_rate] < 1e-3:
-            return n_ev, CHATTER, te
+            return n_ev, CHATTER, te, s
         if n_ev >= cap:
-            return n_ev, CAPACITY, te
+            return n_ev, CAPACITY, te, s

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import time
 import warnings
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -130,20 +131,61 @@ def _initial_state(model: ModalModel):
     return st, -model.p0 * proj, -model.p0 * a * proj
 
 
-def run(model: ModalModel, t_end: float, n: int = 100, detection: str = "refined",
-        impact_requires_closing: bool = True, max_events_per_ms: int = 400,
-        series: SeriesSpec | None = None) -> Run:
-    """Simulate 0 <= t <= t_end (s) at step divisor n; see the module docstring for `detection`."""
+@dataclass
+class Prepared:
+    """Everything run_loop needs for one model, step and detection mode, and the start state."""
+
+    dt: float
+    tab: StateTables
+    prj: event_loop.Projections
+    phy: event_loop.Physics
+    ctl: event_loop.Control
+    work: tuple
+    s0: int
+    wr: np.ndarray
+    wi: np.ndarray
+
+
+def _check(t_end, n, detection):
     if detection not in ("refined", "paper"):
         raise ValueError(f"detection must be 'refined' or 'paper', got {detection!r}")
     if not (np.isfinite(t_end) and t_end > 0):
         raise ValueError(f"t_end = {t_end!r} must be a finite time > 0 (s)")
     if int(n) != n or n < 1:
         raise ValueError(f"n = {n!r} must be an integer >= 1")
-    wall0 = time.perf_counter()
+
+
+def prepare(model: ModalModel, t_end: float, n: int, detection: str, impact_requires_closing: bool,
+            max_events_per_ms: int) -> Prepared:
+    """Tables, controls and the initial state (from rest, load applied) of a run to t_end (s)."""
+    _check(t_end, n, detection)
     dt = time_step(model, n)
-    i_end = int(round(t_end / dt))
-    alpha, geo, mat = model.alpha, model.eig.geometry, model.eig.material
+    geo, mat = model.eig.geometry, model.eig.material
+    tab, prj, work = _state_tables(model, dt)
+    st, q, qd = _initial_state(model)
+    w = np.zeros(tab.omega.shape[1], complex)
+    w[:len(st.omega)] = _w_from_q(st, q, qd, 1.0, model.alpha)
+    kp, kd = contact_pressure_coefficients(geo, mat)
+    phy = event_loop.Physics(model.p0, model.alpha, model.delta, kp, kd, geo.a1, geo.b1, mat.rho)
+    ctl = event_loop.Control(dt, 0, int(round(t_end / dt)), detection == "paper", impact_requires_closing,
+                             EVENT_TOL_S, MIN_SUBSTEP_S, max_events_per_ms,
+                             int(np.floor(wave_arrival_time(model) / dt)))
+    return Prepared(dt, tab, prj, phy, ctl, work, 0 if st.name == "separated" else 1, w.real.copy(), w.imag.copy())
+
+
+def event_table(capacity: int) -> event_loop.Events:
+    """An empty event table of `capacity` rows (solvers.base.EVENT_KEYS columns)."""
+    return event_loop.Events(*(np.zeros(capacity, np.int8 if k in ("kind", "forced") else float)
+                               for k in EVENT_KEYS))
+
+
+def run(model: ModalModel, t_end: float, n: int = 100, detection: str = "refined",
+        impact_requires_closing: bool = True, max_events_per_ms: int = 400,
+        series: SeriesSpec | None = None) -> Run:
+    """Simulate 0 <= t <= t_end (s) at step divisor n; see the module docstring for `detection`."""
+    wall0 = time.perf_counter()
+    pr = prepare(model, t_end, n, detection, impact_requires_closing, max_events_per_ms)
+    dt, i_end, alpha = pr.dt, pr.ctl.i_end, model.alpha
     series = series or SeriesSpec()
     qs = tuple(series.quantities)
     unknown = set(qs) - set(QUANTITIES)
@@ -153,23 +195,14 @@ def run(model: ModalModel, t_end: float, n: int = 100, detection: str = "refined
     s_i1 = min(i_end, int(np.floor(min(series.t1, t_end) / dt + 1e-9)))
     n_samp = max(0, (s_i1 - s_i0) // series.every + 1) if qs else 0
     out = np.full((n_samp, max(1, len(qs))), np.nan)
-    tab, prj, work = _state_tables(model, dt)
     f_pass = passband_hz(series.every * dt) if series.anti_alias else np.inf
     smp = _sampling(model, qs, out, s_i0, series.every, 2 * np.pi * f_pass)
-    st, q, qd = _initial_state(model)
-    s0 = 0 if st.name == "separated" else 1
-    w = np.zeros(tab.omega.shape[1], complex)
-    w[:len(st.omega)] = _w_from_q(st, q, qd, 1.0, alpha)
-    wr, wi = w.real.copy(), w.imag.copy()
+    s0, wr, wi = pr.s0, pr.wr, pr.wi
     if n_samp and s_i0 == 0:  # the state at t = 0
         out[0] = smp.x0[s0] + smp.x1[s0] + smp.wre[s0] @ wr + smp.wim[s0] @ wi
-    cap = max_events_per_ms * (int(np.ceil(t_end * 1e3)) + 1) + 2
-    ev = event_loop.Events(*(np.zeros(cap, np.int8 if k in ("kind", "forced") else float) for k in EVENT_KEYS))
-    kp, kd = contact_pressure_coefficients(geo, mat)
-    phy = event_loop.Physics(model.p0, alpha, model.delta, kp, kd, geo.a1, geo.b1, mat.rho)
-    ctl = event_loop.Control(dt, i_end, detection == "paper", impact_requires_closing, EVENT_TOL_S, MIN_SUBSTEP_S,
-                             max_events_per_ms, int(np.floor(wave_arrival_time(model) / dt)))
-    n_ev, code, t_stop = event_loop.run_loop(tab, prj, phy, ctl, smp, work, ev, s0, wr, wi, model.n_modes)
+    ev = event_table(max_events_per_ms * (int(np.ceil(t_end * 1e3)) + 1) + 2)
+    n_ev, code, t_stop, _ = event_loop.run_loop(pr.tab, pr.prj, pr.phy, pr.ctl, smp, pr.work, ev, s0, wr, wi,
+                                                model.n_modes)
     status = STATUS[code]
     if code in (event_loop.CHATTER, event_loop.CAPACITY):
         warnings.warn(f"more than {max_events_per_ms} events within 1 ms before t = {t_stop:.6g} s "

@@ -1,0 +1,81 @@
+"""Two trajectories of the modal solver side by side, for Lyapunov exponents (Benettin).
+
+`ModalTwin` implements the twin protocol of `cylimpact.analysis.chaos`: advance both trajectories
+to a time, perturb the second, compare them when both are in the same contact state, and
+renormalise their separation.  The distance is the energy norm of the difference of the two
+states' oscillator amplitudes, sqrt(rho/2 sum omega_j^2 |w_j - w'_j|^2) in (J/m)^(1/2): for the
+same state (same modes, same quasi-static part) it is the square root of the energy of the
+difference field.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cylimpact.solvers.modal import event_loop
+from cylimpact.solvers.modal.model import ModalModel
+from cylimpact.solvers.modal.simulate import STATUS, _sampling, event_table, prepare
+
+
+class ModalTwin:
+    """A reference and a perturbed trajectory of one modal model (n, detection as in `run`)."""
+
+    def __init__(self, model: ModalModel, n: int = 100, detection: str = "refined",
+                 max_events_per_ms: int = 400, t_max: float = 10.0):
+        self.model, self.max_rate = model, max_events_per_ms
+        self.pr = prepare(model, t_max, n, detection, True, max_events_per_ms)
+        self.smp = _sampling(model, (), np.zeros((0, 1)), 0, 1, np.inf)
+        self.traj = [[self.pr.s0, self.pr.wr.copy(), self.pr.wi.copy()] for _ in range(2)]
+        self.i = 0                      # grid index both trajectories are at
+        self.status = "complete"        # becomes the first non-complete status of either
+
+    @property
+    def t(self) -> float:
+        """Current time (s) of both trajectories."""
+        return self.i * self.pr.dt
+
+    def advance(self, t_s: float) -> None:
+        """Both trajectories to the grid time nearest t_s (s)."""
+        i_end = int(round(t_s / self.pr.dt))
+        if i_end <= self.i:
+            return
+        ev = event_table(self.max_rate * (int(np.ceil((i_end - self.i) * self.pr.dt * 1e3)) + 1) + 2)
+        ctl = self.pr.ctl._replace(i_start=self.i, i_end=i_end)
+        for tr in self.traj:
+            _, code, _, s = event_loop.run_loop(self.pr.tab, self.pr.prj, self.pr.phy, ctl, self.smp,
+                                                self.pr.work, ev, tr[0], tr[1], tr[2], self.model.n_modes)
+            tr[0] = s
+            if code != event_loop.DONE and self.status == "complete":
+                self.status = STATUS[code]
+        self.i = i_end
+
+    def _weights(self, s):
+        M = self.pr.tab.Ms[s]
+        return M, np.sqrt(0.5 * self.pr.phy.rho) * self.pr.tab.omega[s, :M]
+
+    def comparable(self) -> bool:
+        """True when both trajectories are in the same state (separated or in contact)."""
+        return self.traj[0][0] == self.traj[1][0] and self.status == "complete"
+
+    def distance(self) -> float:
+        """Energy-norm distance of the two states ((J/m)^(1/2)); both must be comparable()."""
+        (s, wr0, wi0), (_, wr1, wi1) = self.traj
+        M, g = self._weights(s)
+        return float(np.sqrt(np.sum((g * (wr1[:M] - wr0[:M])) ** 2 + (g * (wi1[:M] - wi0[:M])) ** 2)))
+
+    def perturb(self, d0: float, rng: np.random.Generator) -> None:
+        """Perturbed = reference + a random direction of energy norm d0 ((J/m)^(1/2))."""
+        s, wr0, wi0 = self.traj[0]
+        M, g = self._weights(s)
+        z = rng.standard_normal((2, M))
+        z *= d0 / np.sqrt(np.sum(z ** 2))
+        self.traj[1] = [s, wr0.copy(), wi0.copy()]
+        self.traj[1][1][:M] += z[0] / g
+        self.traj[1][2][:M] += z[1] / g
+
+    def renormalise(self, d: float) -> None:
+        """Move the perturbed state along the separation to energy-norm distance d."""
+        (s, wr0, wi0), tr1 = self.traj
+        f = d / self.distance()
+        tr1[1][:] = wr0 + (tr1[1] - wr0) * f
+        tr1[2][:] = wi0 + (tr1[2] - wi0) * f

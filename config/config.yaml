@@ -16,10 +16,12 @@ numerics:
   runs_per_job: 50              # runs of a sweep batched into one Snakemake job
 analysis:
   cluster_gap_fraction: 0.25    # contacts separated by less than this x (1/f_T) form one cluster
-  transient_ms: 5.0             # cut before spectra, embeddings and counts
+  transient_ms: 5.0             # earliest start of spectra and embeddings (the settling criterion may start later)
   embedding_tau_ms: 0.0864
   embedding_dim: 3
   dimension_points: 300000
+  settling: {window_ms: 50.0, rate_tol: 0.3, energy_tol: 3.0, energy_floor: 0.01, max_fraction: 0.5}   # end of the transient (docs/methods/analysis-decisions.md §5)
+  dimension: {n_offsets: 8, min_occupancy: 5.0, plateau_tol: 0.1, plateau_decades: 0.5, n_ref: 4000, theiler_ms: 1.0, min_pairs: 2000, nolds_points: 4000}
 figures:
   fig02:
     title: Sample responses P2e, Ue1 - De, Ue2

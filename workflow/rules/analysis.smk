@@ -35,6 +35,7 @@ rule spectra:
     params:
         spec=lambda wc: SWEEPS[wc.sweep],
         t_cut_ms=config["analysis"]["transient_ms"],
+        settling=config["analysis"]["settling"],
     log:
         "results/logs/spectra/{sweep}.log",
     benchmark:
@@ -56,9 +57,8 @@ rule dimension:
         curves="results/analysis/{sweep}/dimension_curves.h5",
     params:
         spec=lambda wc: SWEEPS[wc.sweep],
-        tau_ms=config["analysis"]["embedding_tau_ms"],
-        dim=config["analysis"]["embedding_dim"],
-        n_points=config["analysis"]["dimension_points"],
+        analysis={k: config["analysis"][k] for k in ("embedding_tau_ms", "embedding_dim", "dimension_points",
+                                                     "transient_ms", "settling", "dimension")},
     log:
         "results/logs/dimension/{sweep}.log",
     benchmark:

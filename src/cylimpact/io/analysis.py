@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import json
-
 import h5py
 import numpy as np
 
@@ -35,23 +33,57 @@ def read_spectra(path) -> dict:
     return out
 
 
-def write_dimension_curves(path, curves: dict, runs: list):
-    """/runs/<k>/{log_inv_eps, info, local_slope} with D1, its error and the fit region."""
+#: Datasets of each estimator's group in dimension_curves.h5: (name, DimensionResult field, unit).
+_CURVE_DATASETS = {
+    "D1": (("scale", "scale", "1 (box side eps / L)"), ("log_inv_scale", "x", "1 (ln(1/eps))"),
+           ("info", "y", "nats (I(eps), mean over grid offsets)"),
+           ("local_slope", "slope", "1 (dI/dln(1/eps) between neighbouring eps)"),
+           ("admissible", "ok", "1 (mean occupancy >= min_occupancy)"),
+           ("n_boxes", "counts", "1 (occupied boxes, mean over offsets)")),
+    "D2": (("scale", "scale", "1 (radius r / L)"), ("log_inv_scale", "x", "1 (ln(1/r))"),
+           ("minus_log_C", "y", "1 (-ln C(r))"),
+           ("local_slope", "slope", "1 (d ln C / d ln r between neighbouring r)"),
+           ("admissible", "ok", "1 (n_pairs >= min_pairs and C <= c_max)"),
+           ("n_pairs", "counts", "1 (pairs within r, Theiler window excluded)")),
+}
+
+
+def _plateau_attrs(r) -> dict:
+    pl = r.plateau
+    return {"value": r.value, "err": r.err, "plateau_i0": pl.i0, "plateau_i1": pl.i1,
+            "plateau_scale_hi": pl.scale_hi, "plateau_scale_lo": pl.scale_lo, "plateau_decades": pl.decades,
+            "reason": pl.reason or "plateau"}
+
+
+def write_dimension_curves(path, curves: dict, runs: list, table=None):
+    """/runs/<k>/{D1,D2}/<dataset> (module constants) with the plateau as attributes.
+
+    curves[k] = {"D1": DimensionResult, "D2": DimensionResult}; the run group carries
+    delta_e, n_points, L (length_L, units of the embedded quantity) and t_start_s.
+    """
+    rows = {} if table is None else {int(r["run"]): r for _, r in table.iterrows()}
     with atomic_h5(path) as f:
         f.attrs["cylimpact_version"] = __version__
-        for k, r in curves.items():
+        for k, res in curves.items():
             g = f.create_group(f"runs/{k:04d}")
-            g.attrs.update({"delta_e": runs[k].params["delta_e"], "D1": r.d1, "D1_err": r.d1_err,
-                            "region": json.dumps([int(r.region[0]), int(r.region[1])]), "n_points": r.n_points})
-            g.create_dataset("log_inv_eps", data=r.log_inv_eps).attrs["unit"] = "ln(1/eps), eps relative to the box"
-            g.create_dataset("info", data=r.info).attrs["unit"] = "nats"
-            g.create_dataset("local_slope", data=r.local_slope)
+            g.attrs.update({"delta_e": runs[k].params["delta_e"], "n_points": res["D1"].n_points,
+                            "length_L": res["D1"].length,
+                            "t_start_s": float(rows[k]["t_start_s"]) if k in rows else np.nan})
+            for name, specs in _CURVE_DATASETS.items():
+                r, gg = res[name], g.create_group(name)
+                gg.attrs.update(_plateau_attrs(r))
+                for ds, field, unit in specs:
+                    data = np.asarray(getattr(r, field))
+                    gg.create_dataset(ds, data=data.astype(np.int8) if data.dtype == bool else data).attrs["unit"] = unit
 
 
 def read_dimension_curves(path) -> dict:
+    """{run: {"attrs": run attributes, "D1": {"attrs", datasets...}, "D2": {...}}}."""
     out = {}
     with h5py.File(path, "r") as f:
         for k in sorted(f["runs"]):
             g = f["runs"][k]
-            out[int(k)] = {"attrs": dict(g.attrs), **{d: g[d][()] for d in g}}
+            out[int(k)] = {"attrs": dict(g.attrs),
+                           **{name: {"attrs": dict(g[name].attrs), **{d: g[name][d][()] for d in g[name]}}
+                              for name in g}}
     return out

@@ -163,14 +163,42 @@ def cluster_claims(fig2_counts, fig2_clusters, fig4_counts: list) -> list:
     return rows
 
 
+def _dimension_note(r) -> str:
+    """One run's D1, D2 (plateau value, half-width, scale range) and the D1 >= D2 check."""
+    def one(name):
+        v = getattr(r, name)
+        if not np.isfinite(v):
+            return f"{name} no scaling region"
+        return (f"{name} {v:.2f}±{getattr(r, name + '_err'):.2f} "
+                f"({getattr(r, name + '_scale_hi'):.2g}–{getattr(r, name + '_scale_lo'):.2g} L)")
+    cmp = "" if str(r.D1_ge_D2) == "n/a" else (f"; on {r.common_hi:.2g}–{r.common_lo:.2g} L D1 {r.D1_common:.2f}, "
+                                             f"D2 {r.D2_common:.2f}, D1 ≥ D2: {r.D1_ge_D2}")
+    return f"{r.delta_e:g}: {one('D1')}, {one('D2')}{cmp}"
+
+
 def dimension_claims(dim: pd.DataFrame | None) -> list:
+    """D1 below De = 1.0 (plateau values only; 'no scaling region' is reported as such) and D1 >= D2."""
     if dim is None or dim.empty:
-        return [_row("D1", "information dimension below De = 1.0", 2.0, None, "1", 0.2, "Fig 14")]
+        return [_row("D1", "information dimension below De = 1.0", 2.0, None, "1", 0.2, "Fig 14"),
+                _row("D1D2", "D1 >= D2 on common scales", None, None, "", None, "Fig 14")]
     d = dim[dim.delta_e < 1.0]
-    return [_row("D1", "information dimension D_I below De = 1.0 (mean)", 2.0, float(d.D1.mean()), "1", 0.2,
-                 "Fig 14 sweep (dimension.csv)",
-                 f"{len(d)} clearances, {int(d.n_points.iloc[0]) if len(d) else 0} points each; per-run: "
-                 + ", ".join(f"{r.delta_e:g}: {r.D1:.2f}±{r.D1_err:.2f}" for r in d.itertuples()))]
+    found = d[np.isfinite(d.D1)]
+    pts = int(d.n_points.min()) if len(d) else 0
+    note = (f"{len(found)} of {len(d)} clearances have a D1 plateau (local slope within ±0.1 over >= 0.5 decade); "
+            f">= {pts} points each, from the end of the transient; per run: " + "; ".join(_dimension_note(r) for r in d.itertuples()))
+    if len(found):
+        d1 = _row("D1", "information dimension D_I below De = 1.0 (mean of the plateaus)", 2.0, float(found.D1.mean()),
+                  "1", 0.2, "Fig 14 sweep (dimension.csv)", note)
+    else:
+        d1 = _row("D1", "information dimension D_I below De = 1.0", 2.0, "no scaling region", "1", 0.2,
+                  "Fig 14 sweep (dimension.csv)", note, verdict="disagrees")
+    checked = dim[dim.D1_ge_D2.astype(str) != "n/a"]
+    bad = checked[checked.D1_ge_D2.astype(str) == "no"]
+    d1d2 = _row("D1D2", "D1 >= D2 (the D_q of a measure do not increase with q) on the scales where both have a plateau",
+                None, f"{len(checked) - len(bad)} of {len(checked)} hold" if len(checked) else None, "runs", None,
+                "Fig 14 sweep (dimension.csv)", ", ".join(f"{r.delta_e:g}: {r.D1_ge_D2}" for r in checked.itertuples()),
+                verdict=("not computed" if not len(checked) else "agrees" if not len(bad) else "disagrees"))
+    return [d1, d1d2]
 
 
 def markdown(table: pd.DataFrame, figures: list, extra_sections: list) -> str:
@@ -314,8 +342,9 @@ WHY = {
     "C4": "panel (d) (De = 1.9, our choice: the caption omits it) has fewer contacts in our 12 ms window",
     "C5": "our clusters at De >= 1.8 still hold ~3 contacts each; the paper's grid merges or misses short ones",
     "C6": "the median level above 3 kHz grows with N here: more modes carry more ringing after each impact",
-    "D1": "long runs are numerically damped in refined mode (energy audit); the paper's sampling and "
-          "scaling region are not stated",
+    "D1": "long runs are numerically damped in refined mode (energy audit): after the transient the motion settles "
+          "towards nearly linear vibration (few or no impacts), and its local slopes have no plateau at 2; the paper's "
+          "sampling and scaling region are not stated",
     "F5": "the second root (6753.9 Hz) has a small amplitude at b1; the paper may have meant 3 or another radius",
 }
 

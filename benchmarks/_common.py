@@ -21,6 +21,17 @@ def median_wall(fn, repeats=3):
     return statistics.median(walls)
 
 
+def best_wall(fn, repeats=3):
+    """Best wall time (s) of `repeats` calls after one warm-up call (shared CPUs: the least disturbed)."""
+    fn()
+    walls = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        fn()
+        walls.append(time.perf_counter() - t)
+    return min(walls)
+
+
 def finish_figure(fig, path):
     """Lay out, save (130 dpi) and close a matplotlib figure."""
     import matplotlib.pyplot as plt

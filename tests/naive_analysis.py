@@ -110,3 +110,69 @@ def henon_map(n, a=1.4, b=0.3, skip=1000):
         if i >= skip:
             out[i - skip] = x, y
     return out
+
+
+def naive_correlation_sum(points, radii, refs, theiler):
+    """C(r): pairs (ref i, any j) with |i - j| > theiler and distance <= r, by double loop."""
+    n = len(points)
+    counts = [0] * len(radii)
+    total = 0
+    for i in refs:
+        for j in range(n):
+            if abs(i - j) <= theiler:
+                continue
+            total += 1
+            d = math.sqrt(sum((a - b) ** 2 for a, b in zip(points[i], points[j])))
+            for k, r in enumerate(radii):
+                if d <= r:
+                    counts[k] += 1
+    return [c / total for c in counts], counts
+
+
+def naive_plateau(x, y, ok, tol, min_decades, max_drift):
+    """The plateau rule by brute force over windows: (i0, i1, chord slope) or None.
+
+    Coarsest start that has any window; the widest window from it.
+    """
+    def trend(xs, ss):
+        if len(ss) < 3:
+            return abs(ss[-1] - ss[0])
+        return abs(np.polyfit(xs, ss, 1)[0]) * (xs[-1] - xs[0])
+
+    slopes = [(y[k + 1] - y[k]) / (x[k + 1] - x[k]) for k in range(len(x) - 1)]
+    mids = [(x[k + 1] + x[k]) / 2 for k in range(len(x) - 1)]
+    for i0 in range(len(x)):
+        found = None
+        for i1 in range(i0 + 1, len(x)):
+            if not all(ok[i0:i1 + 1]):
+                break
+            if x[i1] - x[i0] < min_decades * math.log(10) - 1e-9:
+                continue
+            d = (y[i1] - y[i0]) / (x[i1] - x[i0])
+            if all(abs(s - d) <= tol for s in slopes[i0:i1]) and trend(mids[i0:i1], slopes[i0:i1]) <= max_drift:
+                found = (i0, i1, d)
+        if found:
+            return found
+    return None
+
+
+def naive_msd(phi, c, n):
+    """Gottwald-Melbourne mean square displacement M_c(n) from the definition."""
+    p = q = 0.0
+    ps, qs = [], []
+    for j, v in enumerate(phi, start=1):
+        p += v * math.cos(j * c)
+        q += v * math.sin(j * c)
+        ps.append(p)
+        qs.append(q)
+    m = len(phi) - n
+    return sum((ps[j + n] - ps[j]) ** 2 + (qs[j + n] - qs[j]) ** 2 for j in range(m)) / m
+
+
+def naive_energy_at(times, energy_before, energy_after, t):
+    """Energy at time t: energy_after of the last event at or before t."""
+    e = energy_before[0]
+    for k, tk in enumerate(times):
+        if tk <= t:
+            e = energy_after[k]
+    return e

@@ -1,144 +1,216 @@
-"""Information dimension on sets of known dimension; nolds D2 cross-check.
+"""D1 (box counting), D2 (correlation sum), the plateau rule and the nolds cross-check.
 
-Point counts are the smallest that reach the stated tolerance with the
-default settings (min 1 decade, mean occupancy >= 3, Grassberger estimator).
+Known answers on sets like the data: a 2-torus from two incommensurate lines (2000 and
+1265.7 Hz) sampled every 9.6 us, tau = 9 samples, 300 000 vectors: clean, with 1 % white
+noise, with a 12.7 kHz line at 2 % and 5 %.  Textbook sets: Lorenz, Henon, a limit cycle
+sampled along its trajectory, white noise.  Fast routines against tests/naive_analysis.py.
 """
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 
-from cylimpact.analysis.dimension import (_box_occupancies, box_information_curve, check_d1_ge_d2,
-                                 correlation_dimension_nolds, information_dimension,
-                                 information_from_occupancies, to_unit_cube)
-from naive_analysis import henon_map, naive_box_occupancies, naive_information
+from cylimpact.analysis.dimension import (BoxCounter, compare_on_common_scales, correlation_dimension,
+                                          correlation_sum, information_dimension, information_from_occupancies,
+                                          nolds_correlation_sum, nolds_cross_check, reference_indices, to_unit_cube)
+from cylimpact.analysis.embedding import delay_embed
+from cylimpact.analysis.reference_systems import lorenz_series, torus_signal
+from cylimpact.analysis.scaling import find_plateau
+from naive_analysis import (henon_map, naive_box_occupancies, naive_correlation_sum, naive_information,
+                            naive_plateau)
 
-
-def torus(n, seed=0, big_r=1.0, small_r=0.6):
-    """Torus surface in 3-D, angles uniform (density non-uniform, D1 = 2)."""
-    a, b = np.random.default_rng(seed).uniform(0, 2 * np.pi, (2, n))
-    ring = big_r + small_r * np.cos(b)
-    return np.column_stack((ring * np.cos(a), ring * np.sin(a), small_r * np.sin(b)))
-
-
-def limit_cycle(n, seed=0):
-    """Closed curve in 3-D (D1 = 1)."""
-    a = np.random.default_rng(seed).uniform(0, 2 * np.pi, n)
-    return np.column_stack((np.cos(a), 0.7 * np.sin(a), 0.3 * np.sin(2 * a)))
+N_TORUS, LAG, THEILER = 300_000, 9, 104          # 104 samples = 1 ms at 9.6 us
+VARIANTS = {"clean": {}, "noise 1 %": {"noise": 0.01}, "12.7 kHz at 2 %": {"line_amp": 0.02},
+            "12.7 kHz at 5 %": {"line_amp": 0.05}}
 
 
-def _lorenz_rhs(t, u):
-    x, y, z = u.reshape(3, -1)
-    return np.concatenate((10.0 * (y - x), x * (28.0 - z) - y, x * y - 8.0 / 3.0 * z))
+def limit_cycle(n, dt=0.0371):
+    """A closed curve in 3-D sampled along its trajectory at an irrational step (D = 1)."""
+    t = np.arange(n) * dt
+    return np.column_stack((np.cos(t), 0.7 * np.sin(t), 0.3 * np.sin(2 * t)))
 
 
-def lorenz(n_traj=40, n_per=5000, dt=0.05, t_transient=30.0, seed=0):
-    """Lorenz (10, 28, 8/3) samples from ``n_traj`` trajectories integrated together.
+@pytest.fixture(scope="module")
+def torus():
+    """Per variant: (points, D1 result, D2 result) with the pipeline's defaults."""
+    out = {}
+    for name, kw in VARIANTS.items():
+        pts = np.ascontiguousarray(delay_embed(torus_signal(N_TORUS + 2 * LAG, **kw), LAG, 3))
+        out[name] = (pts, information_dimension(pts), correlation_dimension(pts, theiler=THEILER))
+    return out
 
-    One stacked solve_ivp call (DOP853, rtol = atol = 1e-10) keeps the
-    per-step Python overhead shared; the first ``t_transient`` time units of
-    each trajectory are discarded.  Returns (n_traj * n_per, 3).
-    """
-    rng = np.random.default_rng(seed)
-    u0 = np.concatenate((rng.uniform(-15, 15, n_traj), rng.uniform(-20, 20, n_traj),
-                         rng.uniform(5, 40, n_traj)))
-    te = t_transient + np.arange(n_per) * dt
-    s = solve_ivp(_lorenz_rhs, (0.0, te[-1]), u0, t_eval=te, method="DOP853",
-                  rtol=1e-10, atol=1e-10)
-    assert s.success
-    return s.y.reshape(3, -1).T
 
+# ------------------------------------------------------------------------------- fast vs naive
 
 def test_occupancies_match_naive_dict_count():
     rng = np.random.default_rng(4)
-    u, _ = to_unit_cube(rng.normal(size=(3000, 3)))
-    for m in (2, 7, 50):
+    u, _, _ = to_unit_cube(rng.normal(size=(3000, 3)))
+    counter = BoxCounter(u)
+    for eps in (0.5, 1 / 7, 0.0123, 0.002):                 # non-integer 1/eps, table growth at fine eps
         for off in (np.zeros(3), rng.uniform(size=3)):
-            fast = np.sort(_box_occupancies(u, m, off))
-            assert list(fast) == naive_box_occupancies(u, m, off)
+            fast = sorted(counter.occupancies(eps, off))
+            assert fast == naive_box_occupancies(u, 1.0 / eps, off)
 
 
 def test_information_estimators_match_formulas():
     occ = [1, 1, 2, 5, 9, 1, 30]
     for est in ("plugin", "grassberger"):
-        assert information_from_occupancies(occ, est) == pytest.approx(
-            naive_information(occ, est), rel=1e-12)
-    # many samples per box: the correction vanishes
-    big = [10 ** 6] * 8
-    assert information_from_occupancies(big) == pytest.approx(np.log(8), abs=1e-6)
+        assert information_from_occupancies(occ, est) == pytest.approx(naive_information(occ, est), rel=1e-12)
+    assert information_from_occupancies([10 ** 6] * 8) == pytest.approx(np.log(8), abs=1e-6)
+    with pytest.raises(ValueError, match="estimator"):
+        information_from_occupancies(occ, "shannon")
 
 
-def test_curve_shape_and_region():
-    r = information_dimension(limit_cycle(20000))
-    i0, i1 = r.region
-    assert r.eps.size == r.info.size == r.n_boxes.size == r.local_slope.size + 1
-    assert np.all(np.diff(r.eps) < 0)
-    assert r.log_inv_eps[i1] - r.log_inv_eps[i0] >= np.log(10.0) - 1e-9
-    assert np.all(r.n_points / r.n_boxes[i0:i1 + 1] >= 3.0)
-    assert r.n_boxes[-1] > 0.5 * r.n_points          # curve runs to saturation
-    assert r.d1_err == max(r.slope_std, r.region_sensitivity)
+@pytest.mark.parametrize("theiler", [0, 3, 7])
+def test_correlation_sum_matches_naive(theiler):
+    pts = np.random.default_rng(1).normal(size=(300, 3)).cumsum(axis=0) * 0.1      # correlated in time
+    radii = np.array([0.05, 0.1, 0.2, 0.5, 1.0])
+    refs = reference_indices(300, 40)
+    c, pairs = correlation_sum(pts, radii, n_ref=40, theiler=theiler)
+    c_naive, pairs_naive = naive_correlation_sum(pts.tolist(), radii, refs, theiler)
+    assert list(pairs) == pairs_naive
+    assert c == pytest.approx(c_naive, rel=1e-12)
 
 
-def test_too_few_points_raises():
-    with pytest.raises(ValueError):
-        information_dimension(np.random.default_rng(0).uniform(size=(300, 3)))
+def test_plateau_matches_naive_on_random_curves():
+    rng = np.random.default_rng(7)
+    for _ in range(150):
+        n = int(rng.integers(8, 30))
+        x = np.sort(rng.uniform(0, 8, n)) + np.arange(n) * 1e-3
+        y = np.cumsum(rng.choice([2.0, 2.05, 1.95, 2.3], n) * np.r_[0, np.diff(x)])
+        ok = rng.uniform(size=n) > 0.1
+        got = find_plateau(x, y, ok, tol=0.1, min_decades=0.5)
+        ref = naive_plateau(x, y, ok, 0.1, 0.5, 0.1)
+        if ref is None:
+            assert not got.found
+        else:
+            assert (got.i0, got.i1) == ref[:2] and got.value == pytest.approx(ref[2])
 
 
-def test_torus_d1_is_two():
-    r = information_dimension(torus(200_000))
-    assert r.d1 == pytest.approx(2.0, abs=0.05)
+# ----------------------------------------------------------------------------- the plateau rule
+
+def test_plateau_power_law_and_ramps():
+    x = np.linspace(0, 4 * np.log(10), 60)                  # four decades of scale
+    ok = np.ones(60, bool)
+    wiggle = 0.03 * np.sin(3 * x)
+    flat = find_plateau(x, 2.0 * x + wiggle, ok)
+    assert flat.value == pytest.approx(2.0, abs=0.02) and flat.decades == pytest.approx(4.0)
+    ramp = find_plateau(x, 0.5 * x + 0.25 * x ** 2 / np.log(10), ok)      # slope 0.5 -> 2.5 over the range
+    assert not ramp.found and "no 0.5-decade window" in ramp.reason
+    gentle = find_plateau(x, 2.0 * x + 0.15 * x ** 2 / (2 * 0.5 * np.log(10)), ok)  # +0.15 per half decade
+    assert not gentle.found                                 # inside the +-0.1 band, but it drifts
+    few = find_plateau(x, 2.0 * x, np.r_[np.ones(5, bool), np.zeros(55, bool)])
+    assert not few.found and "span only" in few.reason
 
 
-def test_limit_cycle_d1_is_one():
-    r = information_dimension(limit_cycle(50_000))
-    assert r.d1 == pytest.approx(1.0, abs=0.05)
-    assert r.d1_err < 0.05
+def test_plateau_takes_the_coarsest_not_a_fine_shoulder():
+    x = np.linspace(0, 3 * np.log(10), 46)
+    slope = np.where(x < 1.2 * np.log(10), 2.0, np.where(x < 1.6 * np.log(10), 2.5, 2.5))   # 2 then a shoulder 2.5
+    y = np.r_[0, np.cumsum(slope[:-1] * np.diff(x))]
+    p = find_plateau(x, y, np.ones(46, bool))
+    assert p.value == pytest.approx(2.0, abs=1e-9) and p.scale_hi == pytest.approx(1.0)
 
 
-def test_henon_d1():
-    pts = henon_map(200_000)
-    r = information_dimension(pts)
-    assert r.d1 == pytest.approx(1.26, abs=0.04)
-    assert r.d1_err < 0.06
-    # the region rule must not hinge on the grid placement
-    assert information_dimension(pts, n_offsets=2).d1 == pytest.approx(1.26, abs=0.04)
+def test_bad_inputs_name_the_parameter():
+    with pytest.raises(ValueError, match="points"):
+        to_unit_cube(np.zeros(5))
+    with pytest.raises(ValueError, match="NaN"):
+        to_unit_cube(np.array([[0.0, 1.0], [np.nan, 2.0]]))
+    with pytest.raises(ValueError, match="x = ln"):
+        find_plateau([0, 2, 1], [0, 1, 2], [True] * 3)
+    with pytest.raises(ValueError, match="theiler"):
+        correlation_sum(np.zeros((10, 2)), [0.1], theiler=-1)
 
 
-def test_lorenz_d1():
-    r = information_dimension(lorenz())
-    assert r.d1 == pytest.approx(2.06, abs=0.1)
-    assert r.d1_err < 0.1
+# ------------------------------------------------------------------- the data-like torus (D = 2)
+
+@pytest.mark.parametrize("name", list(VARIANTS))
+def test_torus_d2_is_two(torus, name):
+    _, _, d2 = torus[name]
+    assert d2.value == pytest.approx(2.0, abs=0.1)
+    assert d2.plateau.decades >= 0.5
 
 
-def test_unit_cube_d1_and_grid_bias():
-    pts = np.random.default_rng(9).uniform(size=(200_000, 3))
-    aligned = information_dimension(pts, min_decades=0.5)
-    assert aligned.d1 == pytest.approx(3.0, abs=0.02)
-    # shifted grids cut boxes at the faces: biased low, by a few per cent
-    shifted = information_dimension(pts, min_decades=0.5, n_offsets=3)
-    assert 2.85 < shifted.d1 < 2.99
+def test_torus_d1_is_two_or_no_scaling_region(torus):
+    """Clean: 2.0 +- 0.1.  Contaminated: no scaling region, or a plateau value that is no ramp
+    value (|D1 - 2| <= 0.12: box counting is biased by noise at first order in sigma/eps,
+    +0.11 at 1 % noise; docs/methods/analysis-decisions.md)."""
+    clean = torus["clean"][1]
+    assert clean.value == pytest.approx(2.0, abs=0.1)
+    for name in VARIANTS:
+        d1 = torus[name][1]
+        assert (not d1.plateau.found) or abs(d1.value - 2.0) <= 0.12, (name, d1.value)
+    assert not torus["12.7 kHz at 5 %"][1].plateau.found      # its slopes ramp from 2.0 to 2.5
 
 
-def test_plugin_estimator_biased_low_on_sparse_boxes():
-    pts = henon_map(50_000)
-    eps, info_g, nb, _ = box_information_curve(pts)
-    _, info_p, _, _ = box_information_curve(pts, estimator="plugin")
-    sparse = pts.shape[0] / nb < 3
-    assert np.all(info_p[sparse] < info_g[sparse])
-    assert np.all(info_p <= info_g + 1e-9)
+def test_torus_l_is_the_analysed_set(torus):
+    pts, d1, _ = torus["clean"]
+    assert d1.length == pytest.approx(np.max(np.ptp(pts, axis=0)))
+    assert d1.scale.size == d1.y.size == d1.slope.size + 1 and np.all(np.diff(d1.scale) < 0)
+    assert np.all(d1.n_points / d1.counts[d1.ok] >= 5.0)
 
 
-def test_nolds_d2_henon_and_d1_ge_d2():
-    x = henon_map(20_000)[:, 0]
-    d2, (log_r, log_c, poly) = correlation_dimension_nolds(x, emb_dim=2, lag=1,
-                                                           max_points=3000)
-    assert d2 == pytest.approx(1.22, abs=0.08)          # Grassberger-Procaccia: 1.21-1.22
-    assert np.all(np.diff(log_c) >= 0)
-    r = information_dimension(henon_map(200_000))
-    rep = check_d1_ge_d2(r.d1, d2, r.d1_err)
-    assert rep["consistent"] and rep["difference"] > 0
+def test_torus_nolds_cross_check_corrected(torus):
+    pts, _, d2 = torus["clean"]
+    out = nolds_cross_check(pts, d2, max_points=4000)
+    assert out["D2_nolds"] == pytest.approx(d2.value, abs=0.05)
+    assert out["D2_nolds_raw"] < d2.value - 0.3                     # the uncorrected floor flattens C(r)
 
 
-def test_check_d1_ge_d2_logic():
-    assert check_d1_ge_d2(2.0, 1.9)["consistent"]
-    assert not check_d1_ge_d2(1.8, 2.0, 0.05, 0.05)["consistent"]
-    assert check_d1_ge_d2(1.95, 2.0, 0.05, 0.05)["consistent"]
+def test_torus_compare_on_common_scales(torus):
+    _, d1, d2 = torus["clean"]
+    cmp = compare_on_common_scales(d1, d2)
+    assert cmp["D1_ge_D2"] == "yes"
+    assert cmp["common_hi"] <= min(d1.plateau.scale_hi, d2.plateau.scale_hi)
+    assert cmp["D1_common"] == pytest.approx(2.0, abs=0.1) and cmp["D2_common"] == pytest.approx(2.0, abs=0.1)
+
+
+# ---------------------------------------------------------------------------- nolds known answer
+
+def test_nolds_self_match_floor_on_the_unit_square():
+    """i.i.d. uniform points in the unit square: P(|x - y| <= r) = pi r^2 - 8 r^3/3 + r^4/2 (r <= 1).
+    nolds' raw C(r) sits 1/(M-1) above it (its M zero self-distances); corrected, it is the
+    exact pair fraction."""
+    m = 2000
+    pts = np.random.default_rng(3).uniform(size=(m, 2))
+    r = np.array([0.005, 0.01, 0.02, 0.05, 0.1])
+    exact = np.pi * r ** 2 - 8 * r ** 3 / 3 + r ** 4 / 2
+    raw, corr, used = nolds_correlation_sum(pts, r, max_points=m)
+    assert used == m
+    assert raw - corr == pytest.approx(np.full(5, 1.0 / (m - 1)), rel=1e-9)
+    sigma = np.sqrt(2 * exact / (m * (m - 1)) * (1 + 2 * m * exact))      # pair-count standard deviation
+    assert np.all(np.abs(corr - exact) < 4 * sigma)
+    assert np.abs(raw[0] - exact[0]) > 10 * sigma[0]                     # the floor dominates at small r
+    pair_fraction, _ = correlation_sum(pts, r, n_ref=m, theiler=0)
+    assert corr == pytest.approx(pair_fraction, rel=1e-12)
+
+
+# ------------------------------------------------------------------------------ textbook sets
+
+def test_lorenz_d2():
+    pts = lorenz_series(100_000, dt=0.01, every=5)                 # 0.05 time units apart
+    assert correlation_dimension(pts, theiler=20).value == pytest.approx(2.05, abs=0.1)
+
+
+def test_henon_d1_d2():
+    pts = henon_map(500_000)
+    d1, d2 = information_dimension(pts), correlation_dimension(pts[:200_000])
+    assert d1.value == pytest.approx(1.26, abs=0.04)
+    assert d2.value == pytest.approx(1.21, abs=0.05)
+    assert compare_on_common_scales(d1, d2)["D1_ge_D2"] == "yes"
+
+
+def test_limit_cycle_d1_d2():
+    pts = limit_cycle(100_000)
+    assert information_dimension(pts).value == pytest.approx(1.0, abs=0.05)
+    assert correlation_dimension(pts, theiler=50).value == pytest.approx(1.0, abs=0.05)
+
+
+def test_white_noise_has_no_plateau_below_three():
+    pts = np.random.default_rng(0).standard_normal((60_000, 3))
+    for r in (information_dimension(pts), correlation_dimension(pts)):
+        assert (not r.plateau.found) or r.value > 2.8, (r.kind, r.value)
+
+
+def test_compare_reports_missing_and_disjoint_plateaus():
+    d1 = information_dimension(limit_cycle(20_000))
+    ramp = correlation_dimension(np.random.default_rng(1).uniform(size=(3000, 3)), min_pairs=10 ** 9)
+    assert compare_on_common_scales(d1, ramp)["compare_reason"] == "no plateau in D2"

@@ -187,22 +187,40 @@ def test_fig12_fig13(monkeypatch, mod):
 
 # ----------------------------------------------------------------------------------------------- fig14
 
+def _curve(de, value, plateau=(4, 15)):
+    scale = 0.5 * 2.0 ** (-np.arange(20) / 4)
+    x = np.log(1 / scale)
+    slope = np.full(19, value if np.isfinite(value) else 1.0) + (0 if np.isfinite(value) else np.linspace(0, 2, 19))
+    i0, i1 = plateau if np.isfinite(value) else (-1, -1)
+    g = {"attrs": {"value": value, "err": 0.05, "plateau_i0": i0, "plateau_i1": i1,
+                   "plateau_scale_hi": scale[i0] if i0 >= 0 else np.nan,
+                   "plateau_scale_lo": scale[i1] if i1 >= 0 else np.nan, "reason": "plateau"},
+         "scale": scale, "log_inv_scale": x, "local_slope": slope, "admissible": np.r_[np.ones(17), 0, 0, 0]}
+    return g
+
+
 def test_fig14(monkeypatch):
     des = [0.3, 1.0, 1.9]
+    d1, d2 = [2.05, np.nan, 2.4], [2.0, 2.2, 2.6]
     dim = pd.DataFrame({"run": range(3), "delta_e": des, "N": 40, "n": 100, "detection": "refined",
-                        "n_points": 20000, "lag_samples": 9, "tau_s": 8.64e-5, "D1": [2.0, 2.2, 2.4],
-                        "D1_err": [0.1, 0.2, 0.3], "D2_nolds": [1.9, 2.0, 2.6], "D1_ge_D2": [True, True, False],
+                        "n_points": 20000, "lag_samples": 9, "tau_s": 8.64e-5, "t_start_s": [0.05, 0.1, 0.1],
+                        "D1": d1, "D1_err": [0.05, np.nan, 0.08], "D2": d2, "D2_err": [0.04, 0.05, 0.06],
+                        "D2_nolds": [2.01, 2.22, 2.55], "D1_ge_D2": ["yes", "n/a", "no"],
                         "status": ["complete", "complete", "chatter"]})
-    x = np.linspace(0.5, 5, 20)
-    curves = {k: {"attrs": {"delta_e": de, "D1": 2.0, "D1_err": 0.1, "region": json.dumps([4, 15])},
-                  "log_inv_eps": x, "info": 2 * x, "local_slope": np.full(19, 2.0)} for k, de in enumerate(des)}
+    curves = {k: {"attrs": {"delta_e": de}, "D1": _curve(de, d1[k]), "D2": _curve(de, d2[k])}
+              for k, de in enumerate(des)}
     sw = {"s": spec(delta_e=des, t_end_ms=200, series={"quantities": ["Ue2"], "t0_ms": 5, "every": 12})}
     fig = fig14.draw(make_ctx(monkeypatch, "fig14", sw, tables={("s", "dimension"): dim}, curves={"s": curves}))
-    assert len(fig.axes) == 2
+    assert len(fig.axes) == 3
     ax = fig.axes[0]
     assert "(m$^3$/N)" in ax.get_xlabel() and has_data(ax)
     legend = [t.get_text() for t in ax.get_legend().get_texts()]
     assert any("paper" in t for t in legend) and any("status ≠ complete" in t for t in legend)
-    assert any("inconsistent" in t for t in legend)
-    assert len(fig.axes[1].get_lines()) >= 6
+    assert any("D1: no scaling region (1)" in t for t in legend) and any("common scales" in t for t in legend)
+    for axs, name in ((fig.axes[1], "D1"), (fig.axes[2], "D2")):
+        labels = [t.get_text() for t in axs.get_legend().get_texts()]
+        assert len(labels) == 3 and axs.get_xscale() == "log"
+        thick = [ln for ln in axs.get_lines() if ln.get_linewidth() >= 3.0]
+        assert len(thick) == sum(np.isfinite(d1 if name == "D1" else d2))     # one marked plateau per found value
+    assert "no scaling region" in " ".join(t.get_text() for t in fig.axes[1].get_legend().get_texts())
     plt.close(fig)

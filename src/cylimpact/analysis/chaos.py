@@ -158,9 +158,11 @@ def zero_one_test(x, stride=1, n_c=100, c_bounds=(np.pi / 5, 4 * np.pi / 5), cut
 
     At most ``max_points`` subsampled values (the last ones) are used; K_c per c.
     """
+    if int(stride) < 1:
+        raise ValueError(f"stride = {stride} must be >= 1")
     phi = np.asarray(x, dtype=float)[::int(stride)]
-    if stride < 1 or phi.size < 100:
-        raise ValueError("need stride >= 1 and at least 100 subsampled points")
+    if phi.size < 100:
+        raise ValueError(f"x gives {phi.size} points at stride {stride}; the 0-1 test needs >= 100")
     if not np.all(np.isfinite(phi)):
         raise ValueError("x contains NaN or inf")
     phi = phi[-int(max_points):]
@@ -174,15 +176,15 @@ def zero_one_test(x, stride=1, n_c=100, c_bounds=(np.pi / 5, 4 * np.pi / 5), cut
     return ZeroOneResult(float(np.median(k_c)), k_c, c, int(stride), int(phi.size), {"n_cut": n_cut})
 
 
-def zero_one_stride(x, max_lag=200, smooth_lags=None):
+def zero_one_stride(x, max_lag=200, smooth_lags=3, max_samples=50_000):
     """Subsampling stride for the 0-1 test: the first minimum of the AMI (samples).
 
     That is about a quarter of the dominant period; one sample of the subsampled series
-    then decorrelates most of the oscillation (see docs/methods/analysis-decisions.md
-    for K against the stride).  Falls back to 1 if the AMI has no minimum up to max_lag.
+    then decorrelates most of the oscillation (docs/methods/analysis-decisions.md: K
+    against the stride).  AMI of the first ``max_samples`` samples, smoothed over
+    +-smooth_lags lags.  Falls back to 1 if the AMI has no minimum up to max_lag.
     """
-    w = max(1, max_lag // 20) if smooth_lags is None else smooth_lags
-    k = first_ami_minimum(np.asarray(x, float), max_lag, smooth_lags=w)
+    k = first_ami_minimum(np.asarray(x, float)[:max_samples], max_lag, smooth_lags=smooth_lags)
     return int(k) if k else 1
 
 

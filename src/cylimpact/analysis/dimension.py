@@ -79,13 +79,14 @@ def information_from_occupancies(occ, estimator="grassberger"):
 
 
 @njit(cache=True, nogil=True)
-def _occupancies(u, inv_eps, off, n_cells, cap):
-    """Occupancy of every non-empty box (hash table of packed cell keys); u in [0,1]^d."""
+def _count_boxes(u, inv_eps, off, n_cells, keys, cnt, cap, used):
+    """Fill a linear-probing hash table (first ``cap`` slots of keys/cnt, all keys -1 on entry)
+    with the packed cell keys of u; returns the number of occupied slots (listed in ``used``),
+    or -1 (table reset) if they would exceed cap / 2."""
     n, d = u.shape
     mask = np.uint64(cap - 1)
-    keys = np.full(cap, -1, np.int64)
-    cnt = np.zeros(cap, np.int64)
     shift = np.uint64(64 - int(np.log2(cap)))
+    n_used = 0
     for i in range(n):
         k = 0
         for j in range(d):
@@ -98,20 +99,62 @@ def _occupancies(u, inv_eps, off, n_cells, cap):
             if keys[h] == -1:
                 keys[h] = k
                 cnt[h] = 1
+                used[n_used] = h
+                n_used += 1
                 break
             h = (h + np.uint64(1)) & mask
-    return cnt[keys != -1]
+        if 2 * n_used > cap:
+            for m in range(n_used):
+                keys[used[m]] = -1
+            return -1
+    return n_used
+
+
+@njit(cache=True, nogil=True)
+def _collect(keys, cnt, used, n_used):
+    """Occupancies of the used slots; resets them for the next count."""
+    occ = np.empty(n_used, np.int64)
+    for m in range(n_used):
+        occ[m] = cnt[used[m]]
+        keys[used[m]] = -1
+    return occ
+
+
+class BoxCounter:
+    """Box occupancies of one point set u in [0,1]^d for any box side and grid offset.
+
+    One hash table (2N slots, allocated once) is reused; each count uses only as many
+    slots as it needs (grown by 4x when half full), so coarse boxes stay in cache."""
+
+    def __init__(self, u):
+        self.u = np.ascontiguousarray(u, dtype=float)
+        n = self.u.shape[0]
+        self.cap_max = 1 << max(4, int(np.ceil(np.log2(2 * n + 1))))
+        self.keys = np.full(self.cap_max, -1, np.int64)
+        self.cnt = np.zeros(self.cap_max, np.int64)
+        self.used = np.empty(n + 1, np.int64)
+        self.hint = 16
+
+    def occupancies(self, eps, off):
+        """Occupancies of the grid of side ``eps`` (fraction of the unit) shifted by ``off`` (cells)."""
+        d = self.u.shape[1]
+        n_cells = int(np.floor(1.0 / eps)) + 2
+        if d * np.log2(n_cells) > 62:
+            raise ValueError(f"eps = {eps:g} too small for packed keys in {d} dimensions")
+        cap = min(self.cap_max, max(16, self.hint))
+        while True:
+            n_used = _count_boxes(self.u, 1.0 / eps, np.asarray(off, float), n_cells, self.keys, self.cnt, cap,
+                                  self.used)
+            if n_used >= 0:
+                break
+            cap = min(self.cap_max, 4 * cap)
+        self.hint = 1 << int(np.ceil(np.log2(4 * n_used + 1)))
+        return _collect(self.keys, self.cnt, self.used, n_used)
 
 
 def box_occupancies(u, eps, off):
     """Occupancies of the grid of side ``eps`` shifted by ``off`` (cells) over u in [0,1]^d."""
-    n, d = u.shape
-    n_cells = int(np.floor(1.0 / eps)) + 2
-    if d * np.log2(n_cells) > 62:
-        raise ValueError(f"eps = {eps:g} too small for packed keys in {d} dimensions")
-    bound = min(2 * n, 2 * n_cells ** d)
-    cap = 1 << max(4, int(np.ceil(np.log2(bound + 1))))
-    return _occupancies(u, 1.0 / eps, np.asarray(off, float), n_cells, cap)
+    return BoxCounter(u).occupancies(eps, off)
 
 
 @dataclass(frozen=True)
@@ -167,11 +210,12 @@ def box_information_curve(points, scales=None, n_offsets=8, estimator="grassberg
     g = grassberger_terms(n) if estimator == "grassberger" else None
     if estimator not in ("grassberger", "plugin"):
         raise ValueError(f"estimator must be 'grassberger' or 'plugin', not {estimator!r}")
+    counter = BoxCounter(u)
     info, nb = [], []
     for eps in scales:
         row, boxes = [], []
         for off in offs:
-            occ = box_occupancies(u, eps, off)
+            occ = counter.occupancies(eps, off)
             row.append(np.log(n) - np.sum(occ * g[occ]) / n if g is not None
                        else information_from_occupancies(occ, "plugin"))
             boxes.append(occ.size)
@@ -200,7 +244,7 @@ def information_dimension(points, n_offsets=8, min_occupancy=5.0, tol=0.1, min_d
                             "estimator": estimator, "info_per_offset": info})
 
 
-def radius_scales(r_max=0.5, r_min=1e-4, steps_per_octave=4):
+def radius_scales(r_max=0.25, r_min=1e-4, steps_per_octave=4):
     """Radii r_max 2^(-k/steps_per_octave) down to r_min (fractions of L)."""
     return box_scales(r_max, r_min, steps_per_octave)
 

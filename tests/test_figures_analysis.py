@@ -205,7 +205,7 @@ def test_fig14(monkeypatch):
     dim = pd.DataFrame({"run": range(3), "delta_e": des, "N": 40, "n": 100, "detection": "refined",
                         "n_points": 20000, "lag_samples": 9, "tau_s": 8.64e-5, "t_start_s": [0.05, 0.1, 0.1],
                         "D1": d1, "D1_err": [0.05, np.nan, 0.08], "D2": d2, "D2_err": [0.04, 0.05, 0.06],
-                        "D2_nolds": [2.01, 2.22, 2.55], "D1_ge_D2": ["yes", "n/a", "no"],
+                        "D2_nolds": [2.01, 2.22, 2.55], "D1_ge_D2": ["yes", "not compared", "no"],
                         "status": ["complete", "complete", "chatter"]})
     curves = {k: {"attrs": {"delta_e": de}, "D1": _curve(de, d1[k]), "D2": _curve(de, d2[k])}
               for k, de in enumerate(des)}

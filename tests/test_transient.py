@@ -62,6 +62,8 @@ def test_unsettled_record_is_capped_and_flagged():
     ev = events(lambda t: 1000.0 + 40000.0 * t, 1.0)                       # rate grows to the end
     st = settling_time(ev, 1.0, window_s=0.05)
     assert not st.settled and st.t_start_s == pytest.approx(0.5) and "trends" in st.reason
+    floor = settling_time(ev, 1.0, window_s=0.05, max_fraction=0.1, min_start_s=0.2)
+    assert not floor.settled and floor.t_start_s == pytest.approx(0.2)      # the minimum start still holds
     late = events(lambda t: 20000.0 if t < 0.7 else 4000.0, 1.0)            # settles after the cap
     st = settling_time(late, 1.0, window_s=0.05)
     assert not st.settled and st.t_start_s == pytest.approx(0.5) and "analysed from the cap" in st.reason

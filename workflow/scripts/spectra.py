@@ -9,8 +9,8 @@ with open(sm.log[0], "w") as log:
     runs = read_sweep(sm.input.sims, dict(sm.params.spec))
     t_cut = float(sm.params.t_cut_ms) * 1e-3
     arrays, peaks = spectra(runs, t_cut, settling=dict(sm.params.settling))
-    write_spectra(sm.output.spectra, arrays, runs, t_cut)
+    starts = peaks.groupby("run").t_start_s.first().to_dict() if len(peaks) else {}
+    write_spectra(sm.output.spectra, arrays, runs, t_cut, starts=starts)
     write_csv(peaks, sm.output.peaks)
-    starts = peaks.groupby("run").t_start_s.first() if len(peaks) else []
     print(f"{len(runs)} runs, {len(arrays)} spectra, {len(peaks)} peaks; analysed from (s): "
-          + ", ".join(f"{t:.4g}" for t in starts), file=log)
+          + ", ".join(f"{t:.4g}" for t in starts.values()), file=log)

@@ -364,7 +364,7 @@ def compare_on_common_scales(d1: DimensionResult, d2: DimensionResult) -> dict:
     allows the combined plateau half-widths: D1 >= D2 - hypot(err1, err2).
     """
     out = {"common_lo": np.nan, "common_hi": np.nan, "D1_common": np.nan, "D2_common": np.nan,
-           "D1_ge_D2": "n/a", "compare_reason": ""}
+           "D1_ge_D2": "not compared", "compare_reason": ""}
     if not (d1.plateau.found and d2.plateau.found):
         out["compare_reason"] = "no plateau in " + " and ".join(
             k for k, r in (("D1", d1), ("D2", d2)) if not r.plateau.found)

@@ -139,10 +139,13 @@ def _analysed_series(run, quantity, t_start_s):
     return x[:bad[0]] if bad.size else x
 
 
-def _plateau_columns(r, name) -> dict:
+def _plateau_columns(r, name, dim, tol) -> dict:
+    """Plateau value, half-width, range and reason; saturated: the value is the embedding
+    dimension within tol, so it only says D >= dim."""
     pl = r.plateau
     return {name: r.value, f"{name}_err": r.err, f"{name}_scale_hi": pl.scale_hi, f"{name}_scale_lo": pl.scale_lo,
-            f"{name}_decades": pl.decades, f"{name}_reason": pl.reason or "plateau"}
+            f"{name}_decades": pl.decades, f"{name}_reason": pl.reason or "plateau",
+            f"{name}_saturated": bool(pl.found and r.value >= dim - tol)}
 
 
 def dimension_of_points(pts, dt_s: float, settings: dict | None = None) -> tuple[dict, dict]:
@@ -157,7 +160,8 @@ def dimension_of_points(pts, dt_s: float, settings: dict | None = None) -> tuple
     theiler = int(round(cfg["theiler_ms"] * 1e-3 / dt_s))
     d2 = correlation_dimension(pts, n_ref=int(cfg["n_ref"]), theiler=theiler, min_pairs=int(cfg["min_pairs"]),
                                tol=tol, min_decades=dec)
-    cols = {"length_L": d1.length, **_plateau_columns(d1, "D1"), **_plateau_columns(d2, "D2"),
+    dim = np.asarray(pts).shape[1]
+    cols = {"length_L": d1.length, **_plateau_columns(d1, "D1", dim, tol), **_plateau_columns(d2, "D2", dim, tol),
             "theiler_samples": theiler, **nolds_cross_check(pts, d2, max_points=int(cfg["nolds_points"])),
             **compare_on_common_scales(d1, d2)}
     return cols, {"D1": d1, "D2": d2}

@@ -19,8 +19,8 @@ The transient ends at the start of the first window from which every later windo
 is settled (each criterion's time is kept); the analysed part starts at
 t_start = max(that time, min_start_s).  If t_start > max_fraction t_end, or the
 reference itself trends (mean counts of the last two quarters differ by more than
-the band), the record has not settled: t_start is capped at max_fraction t_end and
-``settled`` is False.
+the band), the record has not settled: t_start is capped at max(max_fraction t_end,
+min_start_s) and ``settled`` is False.
 """
 from __future__ import annotations
 
@@ -94,7 +94,7 @@ def settling_time(events: dict, t_end_s: float, window_s=0.05, rate_tol=0.3, ene
         energy_ok = np.ones(n_win, bool)
     t_rate, t_energy = edges[_first_settled_from(rate_ok)], edges[_first_settled_from(energy_ok)]
     t_start = max(t_rate, t_energy, float(min_start_s))
-    cap = max_fraction * t_end_s
+    cap = max(max_fraction * t_end_s, float(min_start_s))
     if t_start > cap or trending:
         why = "the impact rate still trends at the end" if trending else f"not settled by {cap * 1e3:.4g} ms"
         return Settling(cap, False, t_rate, t_energy, w,

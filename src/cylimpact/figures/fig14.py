@@ -36,6 +36,10 @@ def _values_panel(ax, d):
         shift = (k - 0.5) * 0.012 * max(np.ptp(de), 1.0)
         v, e = d[name].to_numpy(float), d[f"{name}_err"].to_numpy(float)
         ax.errorbar(de + shift, v, yerr=e, fmt=fmt, ms=4, capsize=3, lw=0.9, color=color, label=label + " ± plateau half-width")
+        sat = d[f"{name}_saturated"].astype(bool).to_numpy() if f"{name}_saturated" in d else np.zeros(v.size, bool)
+        if sat.any():
+            ax.plot(de[sat] + shift, v[sat], "^", color=color, ms=9, mfc="none",
+                    label=f"{name} plateau at the embedding dimension: only D ≥ 3 ({sat.sum()})")
         none = ~np.isfinite(v)
         if none.any():
             ax.plot(de[none] + shift, np.full(none.sum(), lo + 0.08 + 0.12 * k), "v", mfc="none", color=color, ms=6,

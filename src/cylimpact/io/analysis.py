@@ -9,17 +9,22 @@ from cylimpact import __version__
 from cylimpact.io.atomic import atomic_h5
 
 
-def write_spectra(path, spec_arrays: dict, runs: list, t_cut_s: float, window: str = "hann"):
-    """/runs/<k>/<quantity>/{freq_hz, amplitude} with the run's parameters as attributes."""
+def write_spectra(path, spec_arrays: dict, runs: list, t_cut_s: float, window: str = "hann", starts=None):
+    """/runs/<k>/<quantity>/{freq_hz, amplitude} with the run's parameters as attributes.
+
+    t_cut_s: the earliest start (s); starts: {run: analysed start t_start_s (s)}, stored per run."""
     with atomic_h5(path) as f:
         f.attrs.update({"window": window, "transient_cut_s": t_cut_s, "cylimpact_version": __version__,
                         "amplitude_unit": "same as the series (Ue: m^3/N, P2e: 1), single-sided, window-corrected"})
         for (k, q), (freq, amp) in spec_arrays.items():
             g = f.require_group(f"runs/{k:04d}")
             g.attrs.update({key: runs[k].params[key] for key in ("delta_e", "N", "n", "detection")})
+            if starts is not None and k in starts:
+                g.attrs["t_start_s"] = float(starts[k])
             gq = g.create_group(q)
             gq.create_dataset("freq_hz", data=freq.astype(np.float32), compression="gzip").attrs["unit"] = "Hz"
-            gq.create_dataset("amplitude", data=amp.astype(np.float32), compression="gzip")
+            gq.create_dataset("amplitude", data=amp.astype(np.float32), compression="gzip").attrs["unit"] = (
+                "unit of the series (Ue: m^3/N, P2e: 1)")
 
 
 def read_spectra(path) -> dict:

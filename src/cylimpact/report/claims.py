@@ -169,9 +169,10 @@ def _dimension_note(r) -> str:
         v = getattr(r, name)
         if not np.isfinite(v):
             return f"{name} no scaling region"
+        sat = " = embedding dimension, only D ≥ it" if bool(getattr(r, name + "_saturated", False)) else ""
         return (f"{name} {v:.2f}±{getattr(r, name + '_err'):.2f} "
-                f"({getattr(r, name + '_scale_hi'):.2g}–{getattr(r, name + '_scale_lo'):.2g} L)")
-    cmp = "" if str(r.D1_ge_D2) == "n/a" else (f"; on {r.common_hi:.2g}–{r.common_lo:.2g} L D1 {r.D1_common:.2f}, "
+                f"({getattr(r, name + '_scale_hi'):.2g}–{getattr(r, name + '_scale_lo'):.2g} L{sat})")
+    cmp = "" if str(r.D1_ge_D2) not in ("yes", "no") else (f"; on {r.common_hi:.2g}–{r.common_lo:.2g} L D1 {r.D1_common:.2f}, "
                                              f"D2 {r.D2_common:.2f}, D1 ≥ D2: {r.D1_ge_D2}")
     return f"{r.delta_e:g}: {one('D1')}, {one('D2')}{cmp}"
 
@@ -182,9 +183,11 @@ def dimension_claims(dim: pd.DataFrame | None) -> list:
         return [_row("D1", "information dimension below De = 1.0", 2.0, None, "1", 0.2, "Fig 14"),
                 _row("D1D2", "D1 >= D2 on common scales", None, None, "", None, "Fig 14")]
     d = dim[dim.delta_e < 1.0]
-    found = d[np.isfinite(d.D1)]
+    sat = d.D1_saturated.astype(bool) if "D1_saturated" in d else np.zeros(len(d), bool)
+    found = d[np.isfinite(d.D1) & ~sat]
     pts = int(d.n_points.min()) if len(d) else 0
-    note = (f"{len(found)} of {len(d)} clearances have a D1 plateau (local slope within ±0.1 over >= 0.5 decade); "
+    note = (f"{len(found)} of {len(d)} clearances have a D1 plateau below the embedding dimension (local slope within "
+            f"±0.1 over >= 0.5 decade); "
             f">= {pts} points each, from the end of the transient; per run: " + "; ".join(_dimension_note(r) for r in d.itertuples()))
     if len(found):
         d1 = _row("D1", "information dimension D_I below De = 1.0 (mean of the plateaus)", 2.0, float(found.D1.mean()),
@@ -192,7 +195,7 @@ def dimension_claims(dim: pd.DataFrame | None) -> list:
     else:
         d1 = _row("D1", "information dimension D_I below De = 1.0", 2.0, "no scaling region", "1", 0.2,
                   "Fig 14 sweep (dimension.csv)", note, verdict="disagrees")
-    checked = dim[dim.D1_ge_D2.astype(str) != "n/a"]
+    checked = dim[dim.D1_ge_D2.astype(str).isin(("yes", "no"))]
     bad = checked[checked.D1_ge_D2.astype(str) == "no"]
     d1d2 = _row("D1D2", "D1 >= D2 (the D_q of a measure do not increase with q) on the scales where both have a plateau",
                 None, f"{len(checked) - len(bad)} of {len(checked)} hold" if len(checked) else None, "runs", None,

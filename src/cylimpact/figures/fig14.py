@@ -95,7 +95,13 @@ def _slopes_panel(ax, curves, name, ylabel, title):
     ax.set_xlabel("scale / L (–)  (thin dotted: not well sampled)")
     ax.set_ylabel(ylabel)
     ax.set_title(title)
-    ax.legend(loc="lower left", fontsize=6, ncol=1)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, fontsize=6, frameon=False)
+
+
+def _span(values, fmt):
+    """'a' or 'a–b' for the smallest and largest of the values."""
+    lo, hi = float(np.min(values)), float(np.max(values))
+    return fmt.format(lo) if lo == hi else f"{fmt.format(lo)}–{fmt.format(hi)}"
 
 
 def draw(ctx):
@@ -103,13 +109,13 @@ def draw(ctx):
     spec = ctx.sweeps[sid]
     d = ctx.table(sid, "dimension").sort_values("delta_e")
     curves = ctx.curves(sid)
-    fig, axes = plt.subplots(1, 3, figsize=(15, 5.0), gridspec_kw={"width_ratios": [1.05, 1, 1]})
+    fig, axes = plt.subplots(1, 3, figsize=(15, 5.6), gridspec_kw={"width_ratios": [1.05, 1, 1]})
     _values_panel(axes[0], d)
     _slopes_panel(axes[1], curves, "D1", r"local slope dI/dln(1/ε) (–)", "(b) box counting: local slopes, plateau thick")
     _slopes_panel(axes[2], curves, "D2", r"local slope d ln C/d ln r (–)", "(c) correlation sum: local slopes, plateau thick")
-    npts = ",".join(sorted({f"{int(v):,}" for v in d["n_points"]}))
+    npts = _span(d["n_points"], "{:,.0f}")
     tau = float(d["tau_s"].iloc[0]) * 1e3 if len(d) else float("nan")
-    starts = ", ".join(f"{t * 1e3:.0f}" for t in d["t_start_s"]) if "t_start_s" in d else "?"
+    starts = _span(d["t_start_s"] * 1e3, "{:.0f}") if "t_start_s" in d else "?"
     fig.suptitle("Fig. 14 — information dimension $D_1$ and correlation dimension $D_2$ of the reconstructed "
                  "attractor against the clearance\n"
                  + caption(spec, f"3-D delay embedding of $U_{{e2}}$, τ = {tau:.4g} ms, {npts} points after the "

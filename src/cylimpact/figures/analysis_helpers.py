@@ -286,6 +286,14 @@ def draw_embeddings(ctx, fig_no, rotated):
     return fig
 
 
+def analysed_from_ms(peaks, default="?"):
+    """Start of the analysed part of the spectra (ms) from peaks.csv ``t_start_s``: 'a' or 'a–b'."""
+    if "t_start_s" not in peaks or not len(peaks):
+        return str(default)
+    lo, hi = 1e3 * float(peaks.t_start_s.min()), 1e3 * float(peaks.t_start_s.max())
+    return f"{lo:.3g}" if lo == hi else f"{lo:.3g}–{hi:.3g} (per run)"
+
+
 def spectrum_inputs(ctx, sort_by):
     """What a spectrum figure reads: (options, quantity, f_max, sweep id, spec, spectra, peaks, runs).
 

@@ -27,7 +27,7 @@ import numpy as np
 from matplotlib.ticker import FuncFormatter, LogLocator
 
 from cylimpact.figures.analysis_helpers import band_median, display_band, log_limits, mark_base_freqs
-from cylimpact.figures.analysis_helpers import spectrum_inputs
+from cylimpact.figures.analysis_helpers import analysed_from_ms, spectrum_inputs
 from cylimpact.figures.style import UNITS, caption
 
 AMP_UNIT = {"Ue1": "m$^3$/N", "Ue2": "m$^3$/N", "P2e": "–"}
@@ -93,7 +93,7 @@ def draw(ctx):
     axn.set_title(f"({'abcdefgh'[n]}) noise level against N\n(equal halves = white floor)")
     axn.legend(loc="best")
     de = ", ".join(f"{d:g}" for d in spec["delta_e"])
-    t_cut = ctx.analysis.get("transient_ms", "?")
+    t_cut = analysed_from_ms(pk, ctx.analysis.get("transient_ms", "?"))
     fig.suptitle(f"Fig. 7 — spectra of {QNAME[q]} for N = {', '.join(str(l[0]) for l in levels)} at the chaotic "
                  f"$\\Delta_e$ = {de} m$^3$/N (paper's caption says 0.1, its text 1.9: we follow the text)\n"
                  + caption(spec, f"Δe={de} m³/N, Hann window, t = {t_cut}–{spec['t_end_ms']} ms, "

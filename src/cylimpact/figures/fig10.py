@@ -28,8 +28,8 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from cylimpact.figures.analysis_helpers import (display_band, f1_f2, label_peaks, log_limits, mark_base_freqs, name_tolerance,
-                               peak_names)
+from cylimpact.figures.analysis_helpers import (analysed_from_ms, display_band, f1_f2, label_peaks, log_limits,
+                                                mark_base_freqs, name_tolerance, peak_names)
 from cylimpact.figures.analysis_helpers import spectrum_inputs
 from cylimpact.figures.style import UNITS, caption
 
@@ -73,7 +73,7 @@ def draw(ctx):
         leg = ax.legend(loc="lower right", fontsize=6.5, ncol=5, handlelength=1.5, columnspacing=1.0)
         todo.append((ax, shown, names, [box, leg]))
     axes[-1].set_xlabel(UNITS["f"])
-    t_cut = ctx.analysis.get("transient_ms", "?")
+    t_cut = analysed_from_ms(pk, ctx.analysis.get("transient_ms", "?"))
     fig.suptitle(f"Fig. 10 — spectra of {QNAME[q]} along the route periodic → quasi-periodic → chaotic; "
                  "$f_1$ = largest peak in 1–3 kHz, $f_2$ = largest non-harmonic peak in (1.25, 2.5) $f_1$\n"
                  + caption(spec, f"Hann window, t = {t_cut}–{spec['t_end_ms']} ms, "

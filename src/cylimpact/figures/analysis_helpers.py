@@ -291,7 +291,7 @@ def analysed_from_ms(peaks, default="?"):
     if "t_start_s" not in peaks or not len(peaks):
         return str(default)
     lo, hi = 1e3 * float(peaks.t_start_s.min()), 1e3 * float(peaks.t_start_s.max())
-    return f"{lo:.3g}" if lo == hi else f"{lo:.3g}–{hi:.3g} (per run)"
+    return f"{lo:.3g}" if lo == hi else f"{lo:.3g} to {hi:.3g} (per run)"
 
 
 def spectrum_inputs(ctx, sort_by):

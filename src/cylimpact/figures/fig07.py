@@ -96,7 +96,7 @@ def draw(ctx):
     t_cut = analysed_from_ms(pk, ctx.analysis.get("transient_ms", "?"))
     fig.suptitle(f"Fig. 7 — spectra of {QNAME[q]} for N = {', '.join(str(l[0]) for l in levels)} at the chaotic "
                  f"$\\Delta_e$ = {de} m$^3$/N (paper's caption says 0.1, its text 1.9: we follow the text)\n"
-                 + caption(spec, f"Δe={de} m³/N, Hann window, t = {t_cut}–{spec['t_end_ms']} ms, "
+                 + caption(spec, f"Δe={de} m³/N, Hann window, analysed from t = {t_cut} ms to {spec['t_end_ms']} ms, "
                                  f"resolution {data[0][2][1] - data[0][2][0]:.3g} Hz"),
                  fontsize=8)
     fig.subplots_adjust(left=0.08, right=0.98, bottom=0.06 if n > 3 else 0.09, top=0.88 if n > 2 else 0.8)

@@ -76,7 +76,7 @@ def draw(ctx):
     t_cut = analysed_from_ms(pk, ctx.analysis.get("transient_ms", "?"))
     fig.suptitle(f"Fig. 10 — spectra of {QNAME[q]} along the route periodic → quasi-periodic → chaotic; "
                  "$f_1$ = largest peak in 1–3 kHz, $f_2$ = largest non-harmonic peak in (1.25, 2.5) $f_1$\n"
-                 + caption(spec, f"Hann window, t = {t_cut}–{spec['t_end_ms']} ms, "
+                 + caption(spec, f"Hann window, analysed from t = {t_cut} ms to {spec['t_end_ms']} ms, "
                                  f"resolution {res:.3g} Hz"), fontsize=8)
     fig.tight_layout(h_pad=0.4)
     for ax, shown, names, obstacles in todo:      # labels last: they need the final layout

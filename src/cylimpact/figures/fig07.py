@@ -27,7 +27,7 @@ import numpy as np
 from matplotlib.ticker import FuncFormatter, LogLocator
 
 from cylimpact.figures.analysis_helpers import band_median, display_band, log_limits, mark_base_freqs
-from cylimpact.figures.analysis_helpers import spectrum_inputs
+from cylimpact.figures.analysis_helpers import analysed_from_ms, spectrum_inputs
 from cylimpact.figures.style import UNITS, caption
 
 AMP_UNIT = {"Ue1": "m$^3$/N", "Ue2": "m$^3$/N", "P2e": "–"}
@@ -93,10 +93,10 @@ def draw(ctx):
     axn.set_title(f"({'abcdefgh'[n]}) noise level against N\n(equal halves = white floor)")
     axn.legend(loc="best")
     de = ", ".join(f"{d:g}" for d in spec["delta_e"])
-    t_cut = ctx.analysis.get("transient_ms", "?")
+    t_cut = analysed_from_ms(pk, ctx.analysis.get("transient_ms", "?"))
     fig.suptitle(f"Fig. 7 — spectra of {QNAME[q]} for N = {', '.join(str(l[0]) for l in levels)} at the chaotic "
                  f"$\\Delta_e$ = {de} m$^3$/N (paper's caption says 0.1, its text 1.9: we follow the text)\n"
-                 + caption(spec, f"Δe={de} m³/N, Hann window, t = {t_cut}–{spec['t_end_ms']} ms, "
+                 + caption(spec, f"Δe={de} m³/N, Hann window, analysed from t = {t_cut} ms to {spec['t_end_ms']} ms, "
                                  f"resolution {data[0][2][1] - data[0][2][0]:.3g} Hz"),
                  fontsize=8)
     fig.subplots_adjust(left=0.08, right=0.98, bottom=0.06 if n > 3 else 0.09, top=0.88 if n > 2 else 0.8)

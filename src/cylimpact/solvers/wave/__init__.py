@@ -1,0 +1,34 @@
+"""Wave-propagation solver: exact CFL-1 transport of the characteristic variables with an
+energy-conserving source rotation per cell and welded/free interface switching on step boundaries.
+
+Owns the grid and its per-cell rotations (`grid`), the numba kernel (`kernel`), the resumable
+state (`sim`), the anti-aliasing FIR design of stored series (`series`), the driver (`solver`)
+and the Lyapunov twin (`twin`).  May import `cylimpact.model`, `cylimpact.solvers.base` and
+`cylimpact.numba_cache`; never io, analysis, figures, report or cli.
+Entry point: `solve(case, numerics) -> Run` (docs/methods/wave-solver.md).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from cylimpact.model.case import Case
+from cylimpact.solvers.base import Run
+
+
+@dataclass(frozen=True)
+class WaveNumerics:
+    """Cell width h_mm (mm; must divide b1 - a1 and b2 - b1; dt = h/C) and the chatter cap
+    (events per ms beyond which the run stops with status 'chatter')."""
+
+    h_mm: float = 0.2
+    max_events_per_ms: int = 400
+
+    solver = "wave"
+
+
+def solve(case: Case, numerics: WaveNumerics) -> Run:
+    """Simulate `case` with the wave solver."""
+    from cylimpact.solvers.wave.solver import solve as _solve
+
+    return _solve(case, numerics)

@@ -1,0 +1,304 @@
+"""Numba kernel of the wave solver: exact CFL-1 transport, source rotation, boundaries, contact.
+
+Storage (grid.py for the variables): P and Q are ring buffers in characteristic coordinates, so
+the transport never moves data: cell j's P is at slot (j - n) mod N and its Q at (j + n) mod N
+after n steps; R (displacement) stays at slot j.  A step n -> n+1 is
+  1. the Riemann problems at the bore a1 (sigma_r = -p1), the free face b2 and the interface b1
+     (welded: transmit; separated: reflect both sides), which write 2 or 4 slots;
+  2. the source rotation of every cell (Strang splitting with the half steps fused: the state
+     held is the physical one advanced by half a source step, which has the same energy).
+The interface state switches only on step boundaries, so the discrete energy is conserved to
+round-off through every event; event *times* are located inside the step (solver.py docstring).
+Each P/Q slot carries a front tag (NaN: none): the sub-step delay (s) of the front that starts
+at that slot, set where a front is created (the load at t = 0, impacts, front-triggered
+separations) and carried with the data through transmissions and reflections.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from cylimpact import numba_cache  # noqa: F401  (cache directory keyed by the kernels' source, before any @njit)
+
+# float constants (cst)
+C_DT, C_TREC, C_P0, C_ALPHA, C_AVG, C_DELTA, C_BOREK, C_VELA, C_VELB, C_STRB, C_WORKF, C_EFAC, \
+    C_SCALE, C_N1, C_N3 = range(15)
+N_CST = 15
+# int constants (icst)
+K_N, K_N1, K_MAXRATE, K_MODE, K_EVERY, K_SI0, K_NSAMP, K_HALF = range(8)
+N_ICST = 8
+MODE_CONTACT, MODE_WELDED, MODE_FREE = 0, 1, 2
+# float state (fs)
+S_UIN, S_UOUT, S_UA1, S_WORK, S_VIN, S_VOUT, S_P2, S_S1, S_S2, S_APREV, S_BPREV, S_PEAK, \
+    S_TLAST, S_PTAG, S_VSTAR = range(15)
+N_FS = 15
+# int state (is_)
+T_STEP, T_CONTACT, T_NWELD, T_NEV, T_LASTKIND, T_KFLAG, T_KFIR, T_PENDE = range(8)
+N_IS = 8
+# event table columns (ev)
+E_T, E_KIND, E_U1, E_U2, E_PEAK, E_EB, E_EA = range(7)
+N_EV = 7
+# filtered node quantities (hist columns) and series codes (contact = 5 is sampled, not filtered)
+Q_UE1, Q_UE2, Q_P2E, Q_V1, Q_V2, Q_CONTACT = range(6)
+N_HIST = 5
+# return codes
+RC_DONE, RC_CHATTER, RC_CAPACITY, RC_NONFINITE = range(4)
+IMPACT, SEPARATION = 1, 2
+
+
+@njit(cache=True, fastmath={"contract"})
+def rotate_segment(P, Q, R, oc, s, n1, n3):
+    """x <- exp(K dt) x for the cells of one contiguous segment: rotation by theta_j about the
+    fixed axis (n1, n1, n3), with oc = 1 - cos(theta_j), s = sin(theta_j) (Rodrigues)."""
+    for j in range(P.shape[0]):
+        p = P[j]
+        q = Q[j]
+        x = R[j]
+        c1 = oc[j]
+        s1 = s[j]
+        d = n1 * (p + q) + n3 * x
+        P[j] = p + s1 * (n1 * x - n3 * q) + c1 * (d * n1 - p)
+        Q[j] = q + s1 * (n3 * p - n1 * x) + c1 * (d * n1 - q)
+        R[j] = x + s1 * (n1 * (q - p)) + c1 * (d * n3 - x)
+
+
+@njit(cache=True)
+def rotate_all(P, Q, R, oc, s, n, n1, n3):
+    """Source rotation of every cell after n steps (ring offsets of P and Q from n).
+
+    The cell range splits into at most three segments inside which neither ring index wraps;
+    each segment is passed as slices so the loop has unit-stride, non-negative indices (SIMD)."""
+    N = P.shape[0]
+    o = n % N
+    b1, b2 = min(o, N - o), max(o, N - o)
+    j0 = 0
+    for k in range(3):
+        j1 = b1 if k == 0 else (b2 if k == 1 else N)
+        if j1 > j0:
+            pp = j0 - o + (N if j0 < o else 0)
+            qq = j0 + o - (N if j0 >= N - o else 0)
+            m = j1 - j0
+            rotate_segment(P[pp:pp + m], Q[qq:qq + m], R[j0:j1], oc[j0:j1], s[j0:j1], n1, n3)
+        j0 = j1
+
+
+@njit(cache=True)
+def field_energy(P, Q, R, efac):
+    """pi h sum (P^2 + Q^2 + R^2): kinetic + strain energy of the field (J/m)."""
+    acc = 0.0
+    for j in range(P.shape[0]):
+        acc += P[j] * P[j] + Q[j] * Q[j] + R[j] * R[j]
+    return efac * acc
+
+
+@njit(cache=True)
+def _fir_row(hist, taps, node, col):
+    """sum_i taps[i] x[node - i] for history column col (ring of len(hist) rows)."""
+    L = hist.shape[0]
+    acc = 0.0
+    for i in range(taps.shape[0]):
+        acc += taps[i] * hist[(node - i) % L, col]
+    return acc
+
+
+@njit(cache=True)
+def _record(ev, k, t, kind, u1, u2, peak, e):
+    ev[k, E_T] = t
+    ev[k, E_KIND] = kind
+    ev[k, E_U1] = u1
+    ev[k, E_U2] = u2
+    ev[k, E_PEAK] = peak
+    ev[k, E_EB] = e
+    ev[k, E_EA] = e
+
+
+@njit(cache=True)
+def _separation_time(fs, is_, A, B, tA, tB, tn, dt):
+    """(recorded separation time, delay of the triggering front or NaN) for a switch at tn.
+
+    A tagged front arriving at the interface whose jump the smooth trend of S* cannot explain
+    triggers the separation: the true time is tn minus its delay.  Otherwise the root of S*
+    interpolated between the step midpoints tn - dt/2 and tn + dt/2 (Godunov face values are
+    step averages)."""
+    nw = is_[T_NWELD]
+    s1, s2 = fs[S_S1], fs[S_S2]
+    tag = np.nan
+    if tA == tA and tB == tB:
+        tag = tA if (A - fs[S_APREV]) >= (B - fs[S_BPREV]) else tB
+    elif tA == tA:
+        tag = tA
+    elif tB == tB:
+        tag = tB
+    pred = (2.0 * s1 - s2) if nw >= 2 else (s1 if nw == 1 else -1.0)
+    if tag == tag and pred <= 0.0:
+        t = tn - tag
+    elif nw >= 1:
+        t = tn - 0.5 * dt + dt * (-s1) / ((A + B) - s1)
+        tag = np.nan
+    else:
+        t = tn
+        tag = np.nan
+    return max(t, fs[S_TLAST]), tag
+
+
+@njit(cache=True)
+def run_steps(P, Q, R, tagP, tagQ, oc, sn, cst, icst, fs, is_, i_stop, ev, taps, hist, qcodes, out):
+    """Advance the state (P, Q, R, tags, fs, is_) from step is_[T_STEP] to i_stop.
+
+    Events with time <= cst[C_TREC] are written to ev (rows is_[T_NEV]...); series samples go to
+    out (rows: samples s_i0 + k every, columns: qcodes).  Returns RC_DONE, RC_CHATTER (more than
+    icst[K_MAXRATE] events within 1 ms), RC_CAPACITY (ev full) or RC_NONFINITE."""
+    N, N1, mode = icst[K_N], icst[K_N1], icst[K_MODE]
+    dt, trec, p0, alpha = cst[C_DT], cst[C_TREC], cst[C_P0], cst[C_ALPHA]
+    delta, bore_k, vel_a, vel_b, str_b = cst[C_DELTA], cst[C_BOREK], cst[C_VELA], cst[C_VELB], cst[C_STRB]
+    n1, n3, scale = cst[C_N1], cst[C_N3], cst[C_SCALE]
+    every, si0, nsamp, half = icst[K_EVERY], icst[K_SI0], icst[K_NSAMP], icst[K_HALF]
+    maxrate = icst[K_MAXRATE]
+    nq = qcodes.shape[0]
+    Lh = hist.shape[0]
+    cap = ev.shape[0] - 2          # two rows of slack: at most two events per step
+    while is_[T_STEP] < i_stop:
+        n = is_[T_STEP]
+        tn = n * dt
+        o = n % N
+        sPx = (N - 1 - o) % N          # P slot leaving at b2
+        sQx = o                        # Q slot leaving at a1
+        sA = (N1 - 1 - o) % N          # P slot arriving at b1 from the inner side
+        sB = (N1 + o) % N              # Q slot arriving at b1 from the outer side
+        A, B = P[sA], Q[sB]
+        pbar = p0 if alpha == 0.0 else p0 * math.exp(alpha * tn) * cst[C_AVG]
+        Q0, Pe = Q[sQx], P[sPx]
+        if not math.isfinite(A + B + Q0 + Pe + pbar):
+            return RC_NONFINITE
+        contact = is_[T_CONTACT]
+        front_tag = np.nan
+        new_event = 0
+        # ---------------------------------------------------------------- separation
+        if contact == 1 and A + B > 0.0 and mode != MODE_WELDED:
+            t_ev, front_tag = _separation_time(fs, is_, A, B, tagP[sA], tagQ[sB], tn, dt)
+            vst = fs[S_VSTAR] if is_[T_NWELD] > 0 else 0.0
+            contact = 0
+            is_[T_CONTACT] = 0
+            if t_ev <= trec:
+                k = is_[T_NEV]
+                e = field_energy(P, Q, R, cst[C_EFAC]) - fs[S_WORK]
+                _record(ev, k, t_ev, SEPARATION, (fs[S_UIN] + vst * (t_ev - tn)) * scale,
+                        (fs[S_UOUT] + vst * (t_ev - tn)) * scale, max(fs[S_PEAK], 0.0) / p0, e)
+                is_[T_NEV] = k + 1
+                new_event = 1
+            fs[S_TLAST] = t_ev
+            is_[T_LASTKIND] = SEPARATION
+        # ---------------------------------------------------------------- interface values
+        if contact == 1:
+            if fs[S_PTAG] == fs[S_PTAG]:          # first welded step: the impact's fronts
+                tagP[sA] = fs[S_PTAG]
+                tagQ[sB] = fs[S_PTAG]
+                fs[S_PTAG] = np.nan
+            v_in = vel_b * (B - A)
+            v_out = v_in
+            p2 = -str_b * (A + B)
+            fs[S_S2] = fs[S_S1]
+            fs[S_S1] = A + B
+            is_[T_NWELD] += 1
+            fs[S_PEAK] = max(fs[S_PEAK], p2)
+            fs[S_VSTAR] = v_in
+        else:
+            v_in = -2.0 * vel_b * A
+            v_out = 2.0 * vel_b * B
+            p2 = 0.0
+            P[sA] = -B
+            Q[sB] = -A
+            if front_tag == front_tag:            # a front-triggered separation: both new fronts
+                tagP[sA] = front_tag
+                tagQ[sB] = front_tag
+                if is_[T_NWELD] > 0:              # the faces truly parted front_tag earlier
+                    fs[S_UIN] += (v_in - fs[S_VSTAR]) * front_tag
+                    fs[S_UOUT] += (v_out - fs[S_VSTAR]) * front_tag
+            else:
+                t0 = tagP[sA]
+                tagP[sA] = tagQ[sB]
+                tagQ[sB] = t0
+        # ---------------------------------------------------------------- series node n
+        if nsamp > 0:
+            row = n % Lh
+            hist[row, Q_UE1] = fs[S_UIN] * scale
+            hist[row, Q_UE2] = fs[S_UOUT] * scale
+            hist[row, Q_P2E] = 0.5 * (fs[S_P2] + p2) / p0
+            hist[row, Q_V1] = 0.5 * (fs[S_VIN] + v_in) * scale
+            hist[row, Q_V2] = 0.5 * (fs[S_VOUT] + v_out) * scale
+            kf = is_[T_KFLAG]
+            if kf < nsamp and n == si0 + kf * every:
+                last = is_[T_LASTKIND]
+                flag = (last == IMPACT) if fs[S_TLAST] <= tn else (last == SEPARATION)
+                for c in range(nq):
+                    if qcodes[c] == Q_CONTACT:
+                        out[kf, c] = 1.0 if flag else 0.0
+                is_[T_KFLAG] = kf + 1
+            kr = is_[T_KFIR]
+            if kr < nsamp and n == si0 + kr * every + half:
+                for c in range(nq):
+                    if qcodes[c] != Q_CONTACT:
+                        out[kr, c] = _fir_row(hist, taps, n, qcodes[c])
+                is_[T_KFIR] = kr + 1
+        # ---------------------------------------------------------------- gap and impact
+        impact = False
+        if contact == 0 and mode == MODE_CONTACT:
+            g0 = delta + fs[S_UOUT] - fs[S_UIN]
+            rate = v_out - v_in
+            g1 = g0 + rate * dt
+            if g1 <= 0.0 and rate < 0.0:
+                frac = min(1.0, max(0.0, g0 / (g0 - g1)))
+                t_ev = max(tn + frac * dt, fs[S_TLAST])
+                u1 = fs[S_UIN] + v_in * (t_ev - tn)
+                u2 = fs[S_UOUT] + v_out * (t_ev - tn)
+                lag = (n + 1) * dt - t_ev
+                vbar = 0.5 * (v_in + v_out)
+                fs[S_UIN] = u1 + vbar * lag
+                fs[S_UOUT] = fs[S_UIN] - delta
+                impact = True
+                is_[T_CONTACT] = 1
+                is_[T_NWELD] = 0
+                fs[S_PTAG] = lag
+                fs[S_PEAK] = -np.inf
+                if t_ev <= trec:
+                    k = is_[T_NEV]
+                    _record(ev, k, t_ev, IMPACT, u1 * scale, u2 * scale, np.nan, np.nan)
+                    is_[T_PENDE] = k
+                    is_[T_NEV] = k + 1
+                    new_event = 1
+                fs[S_TLAST] = t_ev
+                is_[T_LASTKIND] = IMPACT
+        if not impact:
+            fs[S_UIN] += v_in * dt
+            fs[S_UOUT] += v_out * dt
+        # ---------------------------------------------------------------- bore and free face
+        Pn = -bore_k * pbar - Q0
+        va = vel_a * (Q0 - Pn)
+        fs[S_WORK] += cst[C_WORKF] * pbar * va
+        fs[S_UA1] += va * dt
+        tq = tagQ[sQx]
+        tp = tagP[sPx]
+        P[sPx] = Pn
+        tagP[sPx] = 0.0 if n == 0 else tq
+        Q[sQx] = -Pe
+        tagQ[sQx] = tp
+        fs[S_VIN], fs[S_VOUT], fs[S_P2] = v_in, v_out, p2
+        fs[S_APREV], fs[S_BPREV] = A, B
+        # ---------------------------------------------------------------- source, bookkeeping
+        rotate_all(P, Q, R, oc, sn, n + 1, n1, n3)
+        is_[T_STEP] = n + 1
+        if is_[T_PENDE] >= 0:
+            e = field_energy(P, Q, R, cst[C_EFAC]) - fs[S_WORK]
+            ev[is_[T_PENDE], E_EB] = e
+            ev[is_[T_PENDE], E_EA] = e
+            is_[T_PENDE] = -1
+        if new_event:
+            k = is_[T_NEV]
+            if k > maxrate and ev[k - 1, E_T] - ev[k - 1 - maxrate, E_T] < 1e-3:
+                return RC_CHATTER
+            if k >= cap:
+                return RC_CAPACITY
+    return RC_DONE

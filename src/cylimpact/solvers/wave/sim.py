@@ -1,0 +1,125 @@
+"""A resumable wave simulation: the state arrays, the constants of one case, and stepping.
+
+`WaveSim` owns everything the kernel reads and writes; `advance(i)` runs to step i and can be
+called again (the driver calls it once, the Lyapunov twin many times).  Field access in cell
+order (`field`, `set_field`) undoes the ring-buffer offsets of P and Q.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from cylimpact.model.case import QUANTITIES, SCALE, Case
+from cylimpact.solvers.wave import kernel as K
+from cylimpact.solvers.wave.grid import Grid, build_grid
+from cylimpact.solvers.wave.series import DecimationFilter
+
+INTERFACE_MODES = {"contact": K.MODE_CONTACT, "welded": K.MODE_WELDED, "free": K.MODE_FREE}
+RETURN_CODES = {K.RC_DONE: "complete", K.RC_CHATTER: "chatter", K.RC_CAPACITY: "chatter",
+                K.RC_NONFINITE: "nonfinite"}
+
+
+def check_case(case: Case) -> None:
+    """ValueError naming the parameter if the case cannot be run."""
+    for name, v, ok, what in (("delta_e", case.delta_e, lambda x: x >= 0, ">= 0 (m^3/N)"),
+                              ("p0", case.p0, lambda x: x > 0, "> 0 (Pa)"),
+                              ("alpha", case.alpha, lambda x: True, "finite (1/s)"),
+                              ("t_end_s", case.t_end_s, lambda x: x > 0, "> 0 (s)")):
+        if not (isinstance(v, (int, float, np.floating)) and math.isfinite(v) and ok(v)):
+            raise ValueError(f"{name} = {v!r} must be a finite number {what}")
+
+
+class WaveSim:
+    """State and constants of one wave run.  Times s, lengths m, energies J/m."""
+
+    def __init__(self, case: Case, h: float, max_events_per_ms: int = 400, interface: str = "contact",
+                 record_until: float | None = None, event_capacity: int = 0,
+                 fir: DecimationFilter | None = None, samples: tuple = (0, 0), quantities: tuple = ()):
+        check_case(case)
+        if interface not in INTERFACE_MODES:
+            raise ValueError(f"interface = {interface!r}; allowed {sorted(INTERFACE_MODES)}")
+        self.case = case
+        self.grid: Grid = build_grid(case.geometry, case.material, h)
+        g, geo = self.grid, case.geometry
+        self.dt = g.dt
+        N = g.n_cells
+        self.P, self.Q, self.R = np.zeros(N), np.zeros(N), np.zeros(N)
+        self.tagP, self.tagQ = np.full(N, np.nan), np.full(N, np.nan)
+        self.oc, self.sn = g.one_minus_cos, g.sin_theta
+        co = g.coefficients()
+        a = case.alpha * self.dt
+        self.cst = np.zeros(K.N_CST)
+        self.cst[[K.C_DT, K.C_P0, K.C_ALPHA, K.C_DELTA]] = self.dt, case.p0, case.alpha, case.delta
+        self.cst[K.C_TREC] = case.t_end_s * (1 + 1e-12) if record_until is None else record_until
+        self.cst[K.C_AVG] = math.expm1(a) / a if a != 0.0 else 1.0
+        self.cst[[K.C_BOREK, K.C_VELA, K.C_VELB, K.C_STRB]] = co["bore_k"], co["vel_a"], co["vel_b"], co["stress_b"]
+        self.cst[K.C_WORKF] = 2.0 * math.pi * geo.a1 * self.dt
+        self.cst[K.C_EFAC] = math.pi * g.h
+        self.cst[K.C_SCALE] = SCALE / case.p0
+        self.cst[K.C_N1], self.cst[K.C_N3] = g.axis
+        mode = INTERFACE_MODES[interface]
+        fir = fir or DecimationFilter(1, np.ones(1), np.nan, np.nan, 0.0, np.inf)
+        si0, nsamp = samples
+        self.icst = np.array([N, g.n_inner, max_events_per_ms, mode, fir.every, si0, nsamp, fir.half], np.int64)
+        self.fs = np.zeros(K.N_FS)
+        self.fs[K.S_PTAG] = np.nan
+        self.fs[K.S_TLAST] = -1.0
+        self.fs[K.S_PEAK] = -np.inf
+        self.is_ = np.zeros(K.N_IS, np.int64)
+        welded = mode == K.MODE_WELDED or (mode == K.MODE_CONTACT and case.delta == 0.0)
+        self.is_[K.T_CONTACT] = 1 if welded else 0
+        self.is_[K.T_LASTKIND] = K.IMPACT if welded else K.SEPARATION
+        self.is_[K.T_PENDE] = -1
+        self.ev = np.zeros((event_capacity + 2, K.N_EV))
+        self.taps = fir.taps
+        self.hist = np.zeros((max(1, len(fir.taps) + 1) if nsamp else 1, K.N_HIST))
+        codes = {q: i for i, q in enumerate(QUANTITIES)}
+        self.qcodes = np.array([codes[q] for q in quantities], np.int64)
+        self.out = np.full((nsamp, max(1, len(quantities))), np.nan)
+
+    # ------------------------------------------------------------------ stepping
+    @property
+    def step(self) -> int:
+        return int(self.is_[K.T_STEP])
+
+    @property
+    def time(self) -> float:
+        return self.step * self.dt
+
+    def advance(self, i_stop: int) -> str:
+        """Run to step i_stop (no-op if already there); 'complete', 'chatter' or 'nonfinite'."""
+        rc = K.run_steps(self.P, self.Q, self.R, self.tagP, self.tagQ, self.oc, self.sn, self.cst,
+                         self.icst, self.fs, self.is_, int(i_stop), self.ev, self.taps, self.hist,
+                         self.qcodes, self.out)
+        return RETURN_CODES[rc]
+
+    # ------------------------------------------------------------------ state access
+    @property
+    def contact(self) -> bool:
+        return bool(self.is_[K.T_CONTACT])
+
+    @property
+    def n_events(self) -> int:
+        return int(self.is_[K.T_NEV])
+
+    def interface_displacements(self) -> tuple[float, float]:
+        """(u_in(b1), u_out(b1)) at the current step (m)."""
+        return float(self.fs[K.S_UIN]), float(self.fs[K.S_UOUT])
+
+    def energy(self) -> float:
+        """Kinetic + strain - work of p1 (J/m) at the current step."""
+        return K.field_energy(self.P, self.Q, self.R, self.cst[K.C_EFAC]) - float(self.fs[K.S_WORK])
+
+    def field(self) -> np.ndarray:
+        """(3, N) array of P, Q, R in cell order at the current step."""
+        N, o = self.grid.n_cells, self.step % self.grid.n_cells
+        j = np.arange(N)
+        return np.array([self.P[(j - o) % N], self.Q[(j + o) % N], self.R])
+
+    def set_field(self, x: np.ndarray) -> None:
+        """Overwrite P, Q, R from a (3, N) array in cell order."""
+        N, o = self.grid.n_cells, self.step % self.grid.n_cells
+        j = np.arange(N)
+        self.P[(j - o) % N], self.Q[(j + o) % N], self.R[:] = x[0], x[1], x[2]

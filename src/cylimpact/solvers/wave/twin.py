@@ -1,0 +1,93 @@
+"""Lyapunov twin: a reference and a perturbed wave trajectory advanced side by side.
+
+Protocol for a generic Benettin driver: advance(t_s), perturb(d0, rng), comparable(),
+distance(), renormalise(d).  The distance is an energy norm (J/m)^(1/2):
+
+    d^2 = pi h sum_j |x_j - x'_j|^2  +  pi b1 k_gap (g - g')^2,
+
+the field part being the energy of the difference (grid.py), and the gap part the strain energy
+pi b1 k_gap dg^2 of pressing the interface by dg with the static contact stiffness
+k_gap = |d p2s / d Delta| = 1/(c2 + c3) (Pa/m, physics notes §4): a gap difference is what
+decides the next impact, and the field energy does not see it.  Both trajectories share the
+grid and the step, so their ring buffers are aligned slot by slot.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+
+import numpy as np
+
+from cylimpact.model.case import Case
+from cylimpact.model.lame import contact_pressure_coefficients
+from cylimpact.solvers.wave import kernel as K
+from cylimpact.solvers.wave.sim import WaveSim
+
+# float-state entries that are linear in the field (scaled with it on renormalisation)
+LINEAR_FS = (K.S_UIN, K.S_UOUT, K.S_UA1, K.S_WORK, K.S_VIN, K.S_VOUT, K.S_P2, K.S_S1, K.S_S2,
+             K.S_APREV, K.S_BPREV, K.S_VSTAR)
+
+
+class WaveTwin:
+    """Reference and perturbed trajectories of `case` (numerics: WaveNumerics); no events recorded."""
+
+    def __init__(self, case: Case, numerics):
+        from cylimpact.solvers.wave.solver import _check_numerics
+
+        h = _check_numerics(numerics)
+        self.ref = WaveSim(case, h, max_events_per_ms=numerics.max_events_per_ms, record_until=-1.0)
+        self.pert = copy.deepcopy(self.ref)
+        g = case.geometry
+        _, kd = contact_pressure_coefficients(g, case.material)
+        self.gap_weight = math.pi * g.b1 * abs(kd)          # J/m per m^2 of gap difference
+        self.dt = self.ref.dt
+
+    @property
+    def time(self) -> float:
+        return self.ref.time
+
+    def advance(self, t_s: float) -> None:
+        """Both trajectories to the step nearest t_s (s); RuntimeError if either turns non-finite."""
+        i = int(round(t_s / self.dt))
+        for sim in (self.ref, self.pert):
+            status = sim.advance(i)
+            if status == "nonfinite":
+                raise RuntimeError(f"wave twin: non-finite state at t = {sim.time:.6g} s")
+
+    def _diff(self):
+        r, p = self.ref, self.pert
+        gap = (p.fs[K.S_UOUT] - p.fs[K.S_UIN]) - (r.fs[K.S_UOUT] - r.fs[K.S_UIN])
+        return p.P - r.P, p.Q - r.Q, p.R - r.R, gap
+
+    def distance(self) -> float:
+        """Energy-norm distance of the two states ((J/m)^(1/2))."""
+        dP, dQ, dR, dg = self._diff()
+        e = K.field_energy(dP, dQ, dR, self.ref.cst[K.C_EFAC])
+        return math.sqrt(e + self.gap_weight * dg * dg)
+
+    def comparable(self) -> bool:
+        """True if both trajectories are in the same contact state."""
+        return self.ref.contact == self.pert.contact
+
+    def perturb(self, d0: float, rng: np.random.Generator) -> None:
+        """perturbed = reference + a random field direction (iid normal P, Q, R per cell) of
+        energy-norm size d0 ((J/m)^(1/2)); the gap is not perturbed."""
+        if not (math.isfinite(d0) and d0 > 0):
+            raise ValueError(f"d0 = {d0!r} must be a finite number > 0 ((J/m)^(1/2))")
+        self.pert = copy.deepcopy(self.ref)
+        x = rng.standard_normal((3, self.ref.grid.n_cells))
+        x *= d0 / math.sqrt(K.field_energy(x[0], x[1], x[2], self.ref.cst[K.C_EFAC]))
+        self.pert.P += x[0]
+        self.pert.Q += x[1]
+        self.pert.R += x[2]
+
+    def renormalise(self, d: float) -> None:
+        """perturbed = reference + (perturbed - reference) d / distance, for the field, the
+        face displacements and every other state entry linear in the field."""
+        f = d / self.distance()
+        r, p = self.ref, self.pert
+        for a, b in ((p.P, r.P), (p.Q, r.Q), (p.R, r.R)):
+            a[:] = b + (a - b) * f
+        for k in LINEAR_FS:
+            p.fs[k] = r.fs[k] + (p.fs[k] - r.fs[k]) * f

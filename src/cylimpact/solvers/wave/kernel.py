@@ -119,10 +119,13 @@ def _record(ev, k, t, kind, u1, u2, peak, e):
 def _separation_time(fs, is_, A, B, tA, tB, tn, dt):
     """(recorded separation time, delay of the triggering front or NaN) for a switch at tn.
 
-    A tagged front arriving at the interface whose jump the smooth trend of S* cannot explain
-    triggers the separation: the true time is tn minus its delay.  Otherwise the root of S*
-    interpolated between the step midpoints tn - dt/2 and tn + dt/2 (Godunov face values are
-    step averages)."""
+    A tagged front arriving at the interface triggers the separation if the linear trend of S*
+    stays compressive and the jump above the trend exceeds the trend's own step increment (a
+    front's jump is O(1), a smooth crossing's departure from its trend O(dt^2)): the true time
+    is tn minus the front's delay.  Otherwise the root of S* interpolated linearly: S* of step k
+    is the step average, centred at t_k + dt/2; with two welded steps before, through the means
+    of consecutive pairs (centred at tn - dt and tn), which cancels the odd/even ripple of the
+    CFL-1 lattice (docs/methods/wave-solver.md)."""
     nw = is_[T_NWELD]
     s1, s2 = fs[S_S1], fs[S_S2]
     tag = np.nan
@@ -132,16 +135,151 @@ def _separation_time(fs, is_, A, B, tA, tB, tn, dt):
         tag = tA
     elif tB == tB:
         tag = tB
-    pred = (2.0 * s1 - s2) if nw >= 2 else (s1 if nw == 1 else -1.0)
-    if tag == tag and pred <= 0.0:
+    pred, inc = -1.0, 0.0
+    if nw >= 2:
+        pred, inc = 2.0 * s1 - s2, abs(s1 - s2)
+    elif nw == 1:
+        pred = s1
+    if tag == tag and pred <= 0.0 and (A + B) - pred > inc:
         t = tn - tag
-    elif nw >= 1:
+    elif nw >= 2:
+        m1 = 0.5 * (s1 + (A + B))
+        t = tn + 2.0 * dt * (-m1) / ((A + B) - s2)
+        tag = np.nan
+    elif nw == 1:
         t = tn - 0.5 * dt + dt * (-s1) / ((A + B) - s1)
         tag = np.nan
     else:
         t = tn
         tag = np.nan
     return max(t, fs[S_TLAST]), tag
+
+
+@njit(cache=True)
+def _push_event(ev, is_, fs, t, kind, u1, u2, peak, e, trec):
+    """Record an event (if t <= trec) and remember the last event; 1 if recorded."""
+    fs[S_TLAST] = t
+    is_[T_LASTKIND] = kind
+    if t > trec:
+        return 0
+    k = is_[T_NEV]
+    _record(ev, k, t, kind, u1, u2, peak, e)
+    is_[T_NEV] = k + 1
+    return 1
+
+
+@njit(cache=True)
+def _impact_root(fs, delta, v_in, v_out, tn, dt):
+    """Time of the gap root inside the step [tn, tn + dt], or -1 if the gap does not close.
+
+    The face velocities are constant during a CFL-1 step, so the gap is linear in time."""
+    g0 = delta + fs[S_UOUT] - fs[S_UIN]
+    rate = v_out - v_in
+    g1 = g0 + rate * dt
+    if g1 > 0.0 or rate >= 0.0:
+        return -1.0
+    frac = min(1.0, max(0.0, g0 / (g0 - g1)))
+    return max(tn + frac * dt, fs[S_TLAST])
+
+
+@njit(cache=True)
+def _series_node(fs, is_, icst, n, tn, p0, scale, p2, v_in, v_out, taps, hist, qcodes, out):
+    """Node n of the stored series: history row (filtered quantities), contact flag at the
+    node's own time, and the FIR output of the sample centred half a filter length back."""
+    every, si0, nsamp, half = icst[K_EVERY], icst[K_SI0], icst[K_NSAMP], icst[K_HALF]
+    row = n % hist.shape[0]
+    hist[row, Q_UE1] = fs[S_UIN] * scale
+    hist[row, Q_UE2] = fs[S_UOUT] * scale
+    hist[row, Q_P2E] = 0.5 * (fs[S_P2] + p2) / p0
+    hist[row, Q_V1] = 0.5 * (fs[S_VIN] + v_in) * scale
+    hist[row, Q_V2] = 0.5 * (fs[S_VOUT] + v_out) * scale
+    kf = is_[T_KFLAG]
+    if kf < nsamp and n == si0 + kf * every:
+        last = is_[T_LASTKIND]
+        flag = (last == IMPACT) if fs[S_TLAST] <= tn else (last == SEPARATION)
+        for c in range(qcodes.shape[0]):
+            if qcodes[c] == Q_CONTACT:
+                out[kf, c] = 1.0 if flag else 0.0
+        is_[T_KFLAG] = kf + 1
+    kr = is_[T_KFIR]
+    if kr < nsamp and n == si0 + kr * every + half:
+        for c in range(qcodes.shape[0]):
+            if qcodes[c] != Q_CONTACT:
+                out[kr, c] = _fir_row(hist, taps, n, qcodes[c])
+        is_[T_KFIR] = kr + 1
+
+
+@njit(cache=True)
+def _bore_and_free_face(P, Q, tagP, tagQ, fs, cst, n, sPx, sQx, pbar):
+    """Riemann problems at a1 (sigma_r = -p1) and b2 (free); load work and u(a1)."""
+    Q0, Pe = Q[sQx], P[sPx]
+    Pn = -cst[C_BOREK] * pbar - Q0
+    va = cst[C_VELA] * (Q0 - Pn)
+    fs[S_WORK] += cst[C_WORKF] * pbar * va
+    fs[S_UA1] += va * cst[C_DT]
+    tq, tp = tagQ[sQx], tagP[sPx]
+    P[sPx] = Pn                     # the slot leaving at b2 becomes cell 0's P
+    tagP[sPx] = 0.0 if n == 0 else tq
+    Q[sQx] = -Pe                    # the slot leaving at a1 becomes cell N-1's Q
+    tagQ[sQx] = tp
+
+
+@njit(cache=True)
+def _impact(P, Q, R, ev, is_, fs, cst, A, B, tn, dt):
+    """Impact check of a free step starting at tn; returns (weld now, lag of the switch at the
+    end of the step or NaN).  The switch goes to the step boundary nearest the root."""
+    vel_b, scale = cst[C_VELB], cst[C_SCALE]
+    v_in, v_out = -2.0 * vel_b * A, 2.0 * vel_b * B
+    t_ev = _impact_root(fs, cst[C_DELTA], v_in, v_out, tn, dt)
+    if t_ev < 0.0:
+        return False, np.nan
+    early = t_ev - tn < 0.5 * dt
+    k = _push_event(ev, is_, fs, t_ev, IMPACT, (fs[S_UIN] + v_in * (t_ev - tn)) * scale,
+                    (fs[S_UOUT] + v_out * (t_ev - tn)) * scale, np.nan, np.nan, cst[C_TREC])
+    is_[T_NWELD] = 0
+    fs[S_PEAK] = -np.inf
+    if early:                      # weld from tn: the fronts are |lag| early
+        fs[S_PTAG] = tn - t_ev
+        if k:
+            e = field_energy(P, Q, R, cst[C_EFAC]) - fs[S_WORK]
+            ev[is_[T_NEV] - 1, E_EB] = e
+            ev[is_[T_NEV] - 1, E_EA] = e
+        return True, np.nan
+    if k:                          # energy after this step, at the switch
+        is_[T_PENDE] = is_[T_NEV] - 1
+    return False, tn + dt - t_ev
+
+
+@njit(cache=True)
+def _welded(tagP, tagQ, fs, is_, cst, sA, sB, A, B):
+    """Welded interface: both sides transmit (nothing to write); (v_in, v_out, p2)."""
+    if fs[S_PTAG] == fs[S_PTAG]:          # first welded step: the impact's fronts start here
+        tagP[sA] = fs[S_PTAG]
+        tagQ[sB] = fs[S_PTAG]
+        fs[S_PTAG] = np.nan
+    v = cst[C_VELB] * (B - A)
+    p2 = -cst[C_STRB] * (A + B)
+    fs[S_S2] = fs[S_S1]
+    fs[S_S1] = A + B
+    is_[T_NWELD] += 1
+    fs[S_PEAK] = max(fs[S_PEAK], p2)
+    fs[S_VSTAR] = v
+    return v, v, p2
+
+
+@njit(cache=True)
+def _free(P, Q, tagP, tagQ, cst, sA, sB, A, B, front_tag):
+    """Free interface: each side reflects (S = 0); (v_in, v_out, p2)."""
+    P[sA] = -B                     # becomes the first outer cell's P
+    Q[sB] = -A                     # becomes the last inner cell's Q
+    if front_tag == front_tag:     # a front-triggered separation: both new fronts
+        tagP[sA] = front_tag
+        tagQ[sB] = front_tag
+    else:
+        tA = tagP[sA]
+        tagP[sA] = tagQ[sB]
+        tagQ[sB] = tA
+    return -2.0 * cst[C_VELB] * A, 2.0 * cst[C_VELB] * B, 0.0
 
 
 @njit(cache=True)
@@ -152,152 +290,56 @@ def run_steps(P, Q, R, tagP, tagQ, oc, sn, cst, icst, fs, is_, i_stop, ev, taps,
     out (rows: samples s_i0 + k every, columns: qcodes).  Returns RC_DONE, RC_CHATTER (more than
     icst[K_MAXRATE] events within 1 ms), RC_CAPACITY (ev full) or RC_NONFINITE."""
     N, N1, mode = icst[K_N], icst[K_N1], icst[K_MODE]
-    dt, trec, p0, alpha = cst[C_DT], cst[C_TREC], cst[C_P0], cst[C_ALPHA]
-    delta, bore_k, vel_a, vel_b, str_b = cst[C_DELTA], cst[C_BOREK], cst[C_VELA], cst[C_VELB], cst[C_STRB]
-    n1, n3, scale = cst[C_N1], cst[C_N3], cst[C_SCALE]
-    every, si0, nsamp, half = icst[K_EVERY], icst[K_SI0], icst[K_NSAMP], icst[K_HALF]
-    maxrate = icst[K_MAXRATE]
-    nq = qcodes.shape[0]
-    Lh = hist.shape[0]
+    dt, trec, p0, alpha, scale = cst[C_DT], cst[C_TREC], cst[C_P0], cst[C_ALPHA], cst[C_SCALE]
     cap = ev.shape[0] - 2          # two rows of slack: at most two events per step
     while is_[T_STEP] < i_stop:
         n = is_[T_STEP]
         tn = n * dt
         o = n % N
-        sPx = (N - 1 - o) % N          # P slot leaving at b2
-        sQx = o                        # Q slot leaving at a1
-        sA = (N1 - 1 - o) % N          # P slot arriving at b1 from the inner side
-        sB = (N1 + o) % N              # Q slot arriving at b1 from the outer side
+        sPx, sQx = (N - 1 - o) % N, o              # slots leaving at b2 (P) and a1 (Q)
+        sA, sB = (N1 - 1 - o) % N, (N1 + o) % N    # slots arriving at b1: inner P, outer Q
         A, B = P[sA], Q[sB]
         pbar = p0 if alpha == 0.0 else p0 * math.exp(alpha * tn) * cst[C_AVG]
-        Q0, Pe = Q[sQx], P[sPx]
-        if not math.isfinite(A + B + Q0 + Pe + pbar):
+        if not math.isfinite(A + B + Q[sQx] + P[sPx] + pbar):
             return RC_NONFINITE
+        n_ev0 = is_[T_NEV]
+        front_tag, late = np.nan, np.nan
         contact = is_[T_CONTACT]
-        front_tag = np.nan
-        new_event = 0
-        # ---------------------------------------------------------------- separation
-        if contact == 1 and A + B > 0.0 and mode != MODE_WELDED:
+        if contact == 1 and A + B > 0.0 and mode != MODE_WELDED:        # S* would be tensile
             t_ev, front_tag = _separation_time(fs, is_, A, B, tagP[sA], tagQ[sB], tn, dt)
             vst = fs[S_VSTAR] if is_[T_NWELD] > 0 else 0.0
             contact = 0
-            is_[T_CONTACT] = 0
-            if t_ev <= trec:
-                k = is_[T_NEV]
-                e = field_energy(P, Q, R, cst[C_EFAC]) - fs[S_WORK]
-                _record(ev, k, t_ev, SEPARATION, (fs[S_UIN] + vst * (t_ev - tn)) * scale,
-                        (fs[S_UOUT] + vst * (t_ev - tn)) * scale, max(fs[S_PEAK], 0.0) / p0, e)
-                is_[T_NEV] = k + 1
-                new_event = 1
-            fs[S_TLAST] = t_ev
-            is_[T_LASTKIND] = SEPARATION
-        # ---------------------------------------------------------------- interface values
+            _push_event(ev, is_, fs, t_ev, SEPARATION, (fs[S_UIN] + vst * (t_ev - tn)) * scale,
+                        (fs[S_UOUT] + vst * (t_ev - tn)) * scale, max(fs[S_PEAK], 0.0) / p0,
+                        field_energy(P, Q, R, cst[C_EFAC]) - fs[S_WORK], trec)
+        elif contact == 0 and mode == MODE_CONTACT:
+            weld, late = _impact(P, Q, R, ev, is_, fs, cst, A, B, tn, dt)
+            contact = 1 if weld else 0
+        is_[T_CONTACT] = contact
         if contact == 1:
-            if fs[S_PTAG] == fs[S_PTAG]:          # first welded step: the impact's fronts
-                tagP[sA] = fs[S_PTAG]
-                tagQ[sB] = fs[S_PTAG]
-                fs[S_PTAG] = np.nan
-            v_in = vel_b * (B - A)
-            v_out = v_in
-            p2 = -str_b * (A + B)
-            fs[S_S2] = fs[S_S1]
-            fs[S_S1] = A + B
-            is_[T_NWELD] += 1
-            fs[S_PEAK] = max(fs[S_PEAK], p2)
-            fs[S_VSTAR] = v_in
+            v_in, v_out, p2 = _welded(tagP, tagQ, fs, is_, cst, sA, sB, A, B)
         else:
-            v_in = -2.0 * vel_b * A
-            v_out = 2.0 * vel_b * B
-            p2 = 0.0
-            P[sA] = -B
-            Q[sB] = -A
-            if front_tag == front_tag:            # a front-triggered separation: both new fronts
-                tagP[sA] = front_tag
-                tagQ[sB] = front_tag
-                if is_[T_NWELD] > 0:              # the faces truly parted front_tag earlier
-                    fs[S_UIN] += (v_in - fs[S_VSTAR]) * front_tag
-                    fs[S_UOUT] += (v_out - fs[S_VSTAR]) * front_tag
-            else:
-                t0 = tagP[sA]
-                tagP[sA] = tagQ[sB]
-                tagQ[sB] = t0
-        # ---------------------------------------------------------------- series node n
-        if nsamp > 0:
-            row = n % Lh
-            hist[row, Q_UE1] = fs[S_UIN] * scale
-            hist[row, Q_UE2] = fs[S_UOUT] * scale
-            hist[row, Q_P2E] = 0.5 * (fs[S_P2] + p2) / p0
-            hist[row, Q_V1] = 0.5 * (fs[S_VIN] + v_in) * scale
-            hist[row, Q_V2] = 0.5 * (fs[S_VOUT] + v_out) * scale
-            kf = is_[T_KFLAG]
-            if kf < nsamp and n == si0 + kf * every:
-                last = is_[T_LASTKIND]
-                flag = (last == IMPACT) if fs[S_TLAST] <= tn else (last == SEPARATION)
-                for c in range(nq):
-                    if qcodes[c] == Q_CONTACT:
-                        out[kf, c] = 1.0 if flag else 0.0
-                is_[T_KFLAG] = kf + 1
-            kr = is_[T_KFIR]
-            if kr < nsamp and n == si0 + kr * every + half:
-                for c in range(nq):
-                    if qcodes[c] != Q_CONTACT:
-                        out[kr, c] = _fir_row(hist, taps, n, qcodes[c])
-                is_[T_KFIR] = kr + 1
-        # ---------------------------------------------------------------- gap and impact
-        impact = False
-        if contact == 0 and mode == MODE_CONTACT:
-            g0 = delta + fs[S_UOUT] - fs[S_UIN]
-            rate = v_out - v_in
-            g1 = g0 + rate * dt
-            if g1 <= 0.0 and rate < 0.0:
-                frac = min(1.0, max(0.0, g0 / (g0 - g1)))
-                t_ev = max(tn + frac * dt, fs[S_TLAST])
-                u1 = fs[S_UIN] + v_in * (t_ev - tn)
-                u2 = fs[S_UOUT] + v_out * (t_ev - tn)
-                lag = (n + 1) * dt - t_ev
-                vbar = 0.5 * (v_in + v_out)
-                fs[S_UIN] = u1 + vbar * lag
-                fs[S_UOUT] = fs[S_UIN] - delta
-                impact = True
-                is_[T_CONTACT] = 1
-                is_[T_NWELD] = 0
-                fs[S_PTAG] = lag
-                fs[S_PEAK] = -np.inf
-                if t_ev <= trec:
-                    k = is_[T_NEV]
-                    _record(ev, k, t_ev, IMPACT, u1 * scale, u2 * scale, np.nan, np.nan)
-                    is_[T_PENDE] = k
-                    is_[T_NEV] = k + 1
-                    new_event = 1
-                fs[S_TLAST] = t_ev
-                is_[T_LASTKIND] = IMPACT
-        if not impact:
-            fs[S_UIN] += v_in * dt
-            fs[S_UOUT] += v_out * dt
-        # ---------------------------------------------------------------- bore and free face
-        Pn = -bore_k * pbar - Q0
-        va = vel_a * (Q0 - Pn)
-        fs[S_WORK] += cst[C_WORKF] * pbar * va
-        fs[S_UA1] += va * dt
-        tq = tagQ[sQx]
-        tp = tagP[sPx]
-        P[sPx] = Pn
-        tagP[sPx] = 0.0 if n == 0 else tq
-        Q[sQx] = -Pe
-        tagQ[sQx] = tp
+            v_in, v_out, p2 = _free(P, Q, tagP, tagQ, cst, sA, sB, A, B, front_tag)
+        if icst[K_NSAMP] > 0:
+            _series_node(fs, is_, icst, n, tn, p0, scale, p2, v_in, v_out, taps, hist, qcodes, out)
+        fs[S_UIN] += v_in * dt
+        fs[S_UOUT] += v_out * dt
+        if late == late:           # the impact's switch: welded from t_{n+1}
+            is_[T_CONTACT] = 1
+            fs[S_PTAG] = late
+        _bore_and_free_face(P, Q, tagP, tagQ, fs, cst, n, sPx, sQx, pbar)
         fs[S_VIN], fs[S_VOUT], fs[S_P2] = v_in, v_out, p2
         fs[S_APREV], fs[S_BPREV] = A, B
-        # ---------------------------------------------------------------- source, bookkeeping
-        rotate_all(P, Q, R, oc, sn, n + 1, n1, n3)
+        rotate_all(P, Q, R, oc, sn, n + 1, cst[C_N1], cst[C_N3])
         is_[T_STEP] = n + 1
         if is_[T_PENDE] >= 0:
             e = field_energy(P, Q, R, cst[C_EFAC]) - fs[S_WORK]
             ev[is_[T_PENDE], E_EB] = e
             ev[is_[T_PENDE], E_EA] = e
             is_[T_PENDE] = -1
-        if new_event:
-            k = is_[T_NEV]
-            if k > maxrate and ev[k - 1, E_T] - ev[k - 1 - maxrate, E_T] < 1e-3:
+        k = is_[T_NEV]
+        if k > n_ev0:
+            if k > icst[K_MAXRATE] and ev[k - 1, E_T] - ev[k - 1 - icst[K_MAXRATE], E_T] < 1e-3:
                 return RC_CHATTER
             if k >= cap:
                 return RC_CAPACITY

@@ -227,7 +227,9 @@ def _bore_and_free_face(P, Q, tagP, tagQ, fs, cst, n, sPx, sQx, pbar):
 @njit(cache=True)
 def _impact(P, Q, R, ev, is_, fs, cst, A, B, tn, dt):
     """Impact check of a free step starting at tn; returns (weld now, lag of the switch at the
-    end of the step or NaN).  The switch goes to the step boundary nearest the root."""
+    end of the step or NaN).  The switch goes to the step boundary nearest the root, and the
+    faces are moved so that they meet at the switch (gap exactly 0 in contact): a frozen overlap
+    would re-trigger an impact at every closing tendency after the next separation."""
     vel_b, scale = cst[C_VELB], cst[C_SCALE]
     v_in, v_out = -2.0 * vel_b * A, 2.0 * vel_b * B
     t_ev = _impact_root(fs, cst[C_DELTA], v_in, v_out, tn, dt)
@@ -240,6 +242,8 @@ def _impact(P, Q, R, ev, is_, fs, cst, A, B, tn, dt):
     fs[S_PEAK] = -np.inf
     if early:                      # weld from tn: the fronts are |lag| early
         fs[S_PTAG] = tn - t_ev
+        fs[S_UIN] += (v_in - vel_b * (B - A)) * (t_ev - tn)   # the welded step then ends at
+        fs[S_UOUT] = fs[S_UIN] - cst[C_DELTA]                 # u_in(t_ev) + v* (tn + dt - t_ev)
         if k:
             e = field_energy(P, Q, R, cst[C_EFAC]) - fs[S_WORK]
             ev[is_[T_NEV] - 1, E_EB] = e
@@ -327,6 +331,8 @@ def run_steps(P, Q, R, tagP, tagQ, oc, sn, cst, icst, fs, is_, i_stop, ev, taps,
         if late == late:           # the impact's switch: welded from t_{n+1}
             is_[T_CONTACT] = 1
             fs[S_PTAG] = late
+            fs[S_UIN] += (0.5 * (v_in + v_out) - v_in) * late      # u_in(t_ev) + v* late,
+            fs[S_UOUT] = fs[S_UIN] - cst[C_DELTA]                 # v* = (v_in + v_out)/2
         _bore_and_free_face(P, Q, tagP, tagQ, fs, cst, n, sPx, sQx, pbar)
         fs[S_VIN], fs[S_VOUT], fs[S_P2] = v_in, v_out, p2
         fs[S_APREV], fs[S_BPREV] = A, B

@@ -1,4 +1,4 @@
-"""Speed against error: the modal solver, a solve_ivp baseline and the FE reference.
+"""Speed against error: the modal solver, the wave solver, a solve_ivp baseline and the FE reference.
 
 Main geometry 0.2/0.4/0.6 m, step load (alpha = 0), p0 = 1 MPa, clearance Delta_e = 1.0
 (many impacts, physics notes §4).  Every timed run simulates 0..T_WIN = 2 ms, which covers the
@@ -10,11 +10,13 @@ grid, against
   * the FE reference: FEM_REF linear elements in the inner cylinder (same h outside).
 
 Sweeps: modal N (n = 100) and n (N = 200), detection paper/refined; solve_ivp DOP853 rtol at
-several N (atol = 1e-3 rtol on the scaled modal coordinates); FE mesh.  Then, over 20 ms:
+several N (atol = 1e-3 rtol on the scaled modal coordinates); FE mesh; wave solver cell width h.
+A long-time statistic, N_c (cluster count, cylimpact.analysis.clusters) and N_i over 20 ms at the
+same Delta_e, for the modal (refined and paper, n = 100) and wave runs.  Then, over 20 ms:
 the time at which runs at different N (and a 1e-9 perturbation of Delta_e) part, and the
 counts N_i / N_c of analysis_pipeline.counts_and_clusters against N and n at Delta_e = 0.5.
 
-Outputs (results/benchmarks/ unless --out): speed_vs_error.csv/.png, speed_ratios.csv,
+Outputs (results/benchmarks/ unless --out): speed_vs_error.csv/.png, speed_ratios.csv, long_time.csv,
 hard_cases.csv, divergence.csv, counts_vs_resolution.csv, convergence_rates.csv,
 speed_vs_error_README.md.
 
@@ -32,10 +34,16 @@ import numpy as np
 import pandas as pd
 
 from cylimpact.solvers.modal import simulate
-from cylimpact.analysis.sweep import counts_and_clusters
+from cylimpact.analysis.clusters import find_clusters
+from cylimpact.analysis.sweep import contacts, counts_and_clusters
+from cylimpact.model.case import Case
+from cylimpact.solvers.base import Run
+from cylimpact.solvers.wave import WaveNumerics
+from cylimpact.solvers.wave import solve as wave_solve
+from cylimpact.solvers.wave.sim import WaveSim
 from cylimpact.solvers.ivp import simulate_ivp
 from cylimpact.model.eigen_table import build_eigen_set
-from cylimpact.model.material import Geometry
+from cylimpact.model.material import Geometry, Material
 from cylimpact.solvers.modal.model import build_model
 from cylimpact.solvers.fem.reference import simulate_fem
 from cylimpact.solvers.modal.simulate import ChatterWarning, SeriesSpec
@@ -51,6 +59,9 @@ N_CHECK = 1600         # second modal reference, for the reference's own error
 FEM_REF = 6400
 T_REF = 1 / 2052.6     # s, period of the first total-cylinder mode (cluster rule)
 GAP_FRACTION = 0.25
+T_LONG = 20e-3         # s, window of the long-time statistic (N_i, N_c)
+WAVE_H = (0.8, 0.4, 0.2, 0.1, 0.05)     # mm, wave solver cell widths
+N_LONG = 800           # largest modal N of the long-time statistic (the modal N_c reference)
 
 _eig_cache: dict = {}
 
@@ -88,6 +99,37 @@ def modal(N, n=100, detection="refined", de=DE, t_end=T_WIN, repeat=5, every_s=S
     return best
 
 
+def wave(h_mm, de=DE, t_end=T_WIN, repeat=3, every_s=SAMPLE):
+    """Best-of-`repeat` wall time of the wave solver (no series), and Ue1, Ue2 read raw (unfiltered
+    nodes) every `every_s` from a second, identical run; returns (Run, t, Ue1, Ue2)."""
+    case = Case(GEO, Material(), de, t_end)
+    num = WaveNumerics(h_mm=h_mm, max_events_per_ms=10**6)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ChatterWarning)
+        runs = [wave_solve(case, num) for _ in range(repeat)]
+    best = min(runs, key=lambda r: r.wall_s)
+    sim = WaveSim(case, h_mm * 1e-3, max_events_per_ms=10**6, event_capacity=10**6)
+    k = int(round(every_s / sim.dt))
+    assert abs(k * sim.dt - every_s) < 1e-15, (h_mm, every_s)
+    n = int(round(t_end / every_s))
+    u = np.zeros((n + 1, 2))
+    for i in range(n + 1):
+        sim.advance(i * k)
+        u[i] = sim.interface_displacements()
+    u *= 1e12 / case.p0
+    return best, np.arange(n + 1) * every_s, u[:, 0], u[:, 1]
+
+
+def wave_row(h_mm, ref, fem_ref):
+    r, t, u1, u2 = wave(h_mm)
+    ev = r.events
+    e = errors(t, u1, u2, first_of(ev["time"], ev["kind"], 1), first_of(ev["time"], ev["kind"], 2),
+               ev["time"].size, ref, fem_ref)
+    return {"solver": "wave", "N": np.nan, "n": np.nan, "h_mm": h_mm,
+            "detection": "switch at nearest step boundary; times inside the step",
+            "rtol_or_mesh": np.nan, "wall_s": r.wall_s, "setup_s": 0.0, "status": r.status, **e}
+
+
 def first_of(times, kinds, kind):
     sel = times[kinds == kind]
     return sel[0] if sel.size else np.nan
@@ -120,7 +162,7 @@ def modal_row(r, ref, fem_ref):
     ev = r.events
     e = errors(r.series["t"], r.series["Ue1"], r.series["Ue2"], first_of(ev["time"], ev["kind"], 1),
                first_of(ev["time"], ev["kind"], 2), ev["time"].size, ref, fem_ref)
-    return {"solver": f"modal-{r.params['detection']}", "N": r.params["N"], "n": r.params["n"],
+    return {"solver": f"modal-{r.params['detection']}", "N": r.params["N"], "n": r.params["n"], "h_mm": np.nan,
             "detection": r.params["detection"], "rtol_or_mesh": np.nan, "wall_s": r.wall_s,
             "setup_s": r.setup_s, "status": r.status, **e}
 
@@ -202,7 +244,7 @@ def main(argv=None):
             b = simulate_ivp(m, T_WIN, rtol=rtol, t_eval=ref["t"], max_events=2000)
             e = errors(b.t, b.Ue1, b.Ue2, first_of(b.event_time, b.event_kind, 1),
                        first_of(b.event_time, b.event_kind, 2), b.event_time.size, ref, fem_ref)
-            rows.append({"solver": "solve_ivp-DOP853", "N": N, "n": np.nan, "detection": "dense-output root",
+            rows.append({"solver": "solve_ivp-DOP853", "N": N, "n": np.nan, "h_mm": np.nan, "detection": "dense-output root",
                          "rtol_or_mesh": rtol, "wall_s": b.wall_s, "setup_s": setup, "status": b.status,
                          "nfev": b.nfev, "err_vs_refined_same_N": vs_same_N(N, b.Ue1, b.Ue2), **e})
             log(f"ivp N={N} rtol={rtol:g}: wall {b.wall_s:.2f} s, err {e['err']:.2e}")
@@ -218,15 +260,24 @@ def main(argv=None):
         e = errors(f.t, f.Ue1, f.Ue2, f.impact_times[0] if f.impact_times.size else np.nan,
                    f.separation_times[0] if f.separation_times.size else np.nan,
                    f.impact_times.size + f.separation_times.size, ref, fem_ref if ne != fem_n else None)
-        rows.append({"solver": "fem-reference", "N": np.nan, "n": np.nan, "detection": "grid + linear interp",
+        rows.append({"solver": "fem-reference", "N": np.nan, "n": np.nan, "h_mm": np.nan, "detection": "grid + linear interp",
                      "rtol_or_mesh": ne, "wall_s": best, "setup_s": 0.0, "status": "complete", **e})
     e = errors(F.t, F.Ue1, F.Ue2, F.impact_times[0], F.separation_times[0],
                F.impact_times.size + F.separation_times.size, ref, None)
-    rows.append({"solver": "fem-reference", "N": np.nan, "n": np.nan, "detection": "grid + linear interp",
+    rows.append({"solver": "fem-reference", "N": np.nan, "n": np.nan, "h_mm": np.nan, "detection": "grid + linear interp",
                  "rtol_or_mesh": fem_n, "wall_s": fem_wall, "setup_s": 0.0, "status": "complete", **e})
     log("FE done")
 
+    # ------------------------------------------------------------------ wave solver
+    for h in ((0.4, 0.2, 0.1) if q else WAVE_H):
+        rows.append(wave_row(h, ref, fem_ref))
+        log(f"wave h={h} mm: wall {rows[-1]['wall_s']:.3f} s, err {rows[-1]['err']:.2e}")
+
     df = pd.DataFrame(rows)
+    lt = long_time(q, log)
+    lt.to_csv(out / "long_time.csv", index=False)
+    df = df.merge(lt[["solver", "N", "n", "h_mm", "N_i_20ms", "N_c_20ms", "wall_20ms_s", "status_20ms",
+                      "err_N_c_vs_wave_ref", "err_N_c_vs_modal_ref"]], on=["solver", "N", "n", "h_mm"], how="left")
     df.to_csv(out / "speed_vs_error.csv", index=False)
     rates(df).to_csv(out / "convergence_rates.csv", index=False)
     ratios = speed_ratios(df)
@@ -240,6 +291,47 @@ def main(argv=None):
     counts(out, q, log)
     write_readme(out, n_ref, fem_n)
     log("all done")
+
+
+def n_counts(events, t_stop):
+    """(N_i, N_c) of an event table over 0..t_stop (free-flight-gap rule, gap GAP_FRACTION / f_T)."""
+    ti, ts, pk = contacts(events)
+    res = find_clusters(ti, ts, np.nan_to_num(pk, nan=0.0), (0.0, t_stop + 1e-12), T_REF, GAP_FRACTION)
+    return res.n_impacts, res.n_clusters
+
+
+def long_time(q, log):
+    """N_i and N_c over T_LONG at Delta_e = DE: modal refined and paper (n = 100) against N, the wave
+    solver against h.  References: the finest wave run and the modal-refined run at the largest N
+    (independent methods; modal N = 3200 or the FE reference over 20 ms would cost minutes)."""
+    rows = []
+    Ns = (25, 50, 100, 200) if q else (25, 50, 100, 200, 400, N_LONG)
+    for det in ("refined", "paper"):
+        for N in Ns:
+            m, _ = model(N)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", ChatterWarning)
+                r = simulate.run(m, T_LONG, n=100, detection=det, max_events_per_ms=2000)
+            ni, nc = n_counts(r.events, r.t_stop)
+            rows.append({"solver": f"modal-{det}", "N": N, "n": 100, "h_mm": np.nan, "N_i_20ms": ni,
+                         "N_c_20ms": nc, "wall_20ms_s": r.wall_s, "status_20ms": r.status, "t_stop_20ms_s": r.t_stop})
+        log(f"long-time modal {det} done")
+    for h in ((0.4, 0.2, 0.1) if q else WAVE_H):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ChatterWarning)
+            r = wave_solve(Case(GEO, Material(), DE, T_LONG), WaveNumerics(h_mm=h, max_events_per_ms=10**6))
+        ni, nc = n_counts(r.events, r.t_stop)
+        rows.append({"solver": "wave", "N": np.nan, "n": np.nan, "h_mm": h, "N_i_20ms": ni, "N_c_20ms": nc,
+                     "wall_20ms_s": r.wall_s, "status_20ms": r.status, "t_stop_20ms_s": r.t_stop})
+        log(f"long-time wave h={h}: N_i {ni}, N_c {nc}, wall {r.wall_s:.2f} s")
+    df = pd.DataFrame(rows)
+    w_ref = df[df.solver == "wave"].sort_values("h_mm").N_c_20ms.iloc[0]
+    m_ref = df[(df.solver == "modal-refined") & (df.N == max(Ns))].N_c_20ms.iloc[0]
+    df["N_c_ref_wave"], df["N_c_ref_modal"] = w_ref, m_ref
+    df["err_N_c_vs_wave_ref"] = (df.N_c_20ms - w_ref).abs()
+    df["err_N_c_vs_modal_ref"] = (df.N_c_20ms - m_ref).abs()
+    print(df.to_string())
+    return df
 
 
 def _slope(x, y):
@@ -283,6 +375,12 @@ def rates(df):
     add("FE", fe_all.rtol_or_mesh, fe_all.err_first_separation_s, "elements", "err_first_separation_s")
     add("FE", fe_all.rtol_or_mesh, fe_all.wall_s, "elements", "wall_s")
     add("modal-refined", sub.N, sub.wall_s, "N", "wall_s")
+    wv = df[df.solver == "wave"].sort_values("h_mm")
+    add("wave", wv.h_mm, wv.err, "h_mm", "err vs modal ref (0-2 ms)")
+    add("wave", wv.h_mm, wv.err_Ue1_fem, "h_mm", "err_Ue1 vs FE ref")
+    add("wave", wv.h_mm, wv.err_first_impact_s, "h_mm", "err_first_impact_s")
+    add("wave", wv.h_mm, wv.err_first_separation_s, "h_mm", "err_first_separation_s")
+    add("wave", wv.h_mm, wv.wall_s, "h_mm", "wall_s")
     return pd.DataFrame(rows)
 
 
@@ -291,7 +389,7 @@ def speed_ratios(df):
     rows = []
     for E in (1e-1, 3e-2, 1e-2, 3e-3):
         row = {"target_err": E}
-        for s in ("modal-refined", "modal-paper", "solve_ivp-DOP853", "fem-reference"):
+        for s in ("modal-refined", "modal-paper", "solve_ivp-DOP853", "fem-reference", "wave"):
             d = df[(df.solver == s) & (df.err <= E)]
             if len(d):
                 k = d.wall_s.idxmin()
@@ -299,13 +397,15 @@ def speed_ratios(df):
                 row[f"{s}_wall_with_setup_s"] = d.wall_s[k] + d.setup_s[k]
                 row[f"{s}_run"] = (f"N={d.N[k]:g}" if np.isfinite(d.N[k]) else "") + \
                     (f" n={d.n[k]:g}" if np.isfinite(d.n[k]) else "") + \
-                    (f" rtol/mesh={d.rtol_or_mesh[k]:g}" if np.isfinite(d.rtol_or_mesh[k]) else "")
+                    (f" rtol/mesh={d.rtol_or_mesh[k]:g}" if np.isfinite(d.rtol_or_mesh[k]) else "") + \
+                    (f" h={d.h_mm[k]:g} mm" if np.isfinite(d.h_mm[k]) else "")
             else:
                 row[f"{s}_wall_s"] = row[f"{s}_wall_with_setup_s"] = np.nan
                 row[f"{s}_run"] = "not reached"
         base = row["modal-refined_wall_s"]
         row["ivp_over_modal"] = row["solve_ivp-DOP853_wall_s"] / base
         row["fem_over_modal"] = row["fem-reference_wall_s"] / base
+        row["wave_over_modal"] = row["wave_wall_s"] / base
         row["ivp_over_modal_with_setup"] = row["solve_ivp-DOP853_wall_with_setup_s"] / row["modal-refined_wall_with_setup_s"]
         row["fem_over_modal_with_setup"] = row["fem-reference_wall_s"] / row["modal-refined_wall_with_setup_s"]
         rows.append(row)
@@ -317,7 +417,7 @@ def plot(df, path, n_ref, fem_n):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     style = {"modal-refined": ("o", "C0"), "modal-paper": ("s", "C1"),
-             "solve_ivp-DOP853": ("^", "C2"), "fem-reference": ("D", "C3")}
+             "solve_ivp-DOP853": ("^", "C2"), "fem-reference": ("D", "C3"), "wave": ("v", "C4")}
     fig, axs = plt.subplots(1, 2, figsize=(11, 4.5))
     for s, (mk, c) in style.items():
         d = df[df.solver == s]
@@ -331,6 +431,11 @@ def plot(df, path, n_ref, fem_n):
                 axs[0].loglog(g.wall_s, g.err, mk + ":", color=c, alpha=0.4 + 0.6 * k / max(1, d.N.nunique() - 1),
                               label=f"{s} rtol sweep" if k == 0 else None)
                 axs[0].annotate(f"N={N:g}", (g.wall_s.iloc[-1], g.err.iloc[-1]), fontsize=7, color=c)
+        elif s == "wave":
+            d = d.sort_values("h_mm")
+            axs[0].loglog(d.wall_s, d.err, mk + "-", color=c, label=f"{s} (h sweep)")
+            for _, rw in d.iterrows():
+                axs[0].annotate(f"h={rw.h_mm:g}", (rw.wall_s, rw.err), fontsize=7, color=c)
         else:
             d = d[np.isfinite(d.err)]
             axs[0].loglog(d.wall_s, d.err, mk + "-", color=c, label=f"{s} (mesh sweep)")
@@ -445,8 +550,7 @@ def counts(out, q, log):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", ChatterWarning)
             r = simulate.run(m, T, n=n, detection=d)
-        runs.append({"params": {**r.params, "t_stop_s": r.t_stop, "status": r.status, "wall_s": r.wall_s},
-                     "events": r.events})
+        runs.append(r)
     tab, _ = counts_and_clusters(runs, GAP_FRACTION, T_REF)
     tab["sweep"] = ["N" if (row.n == 100) else "n" for row in tab.itertuples()]
     tab.to_csv(out / "counts_vs_resolution.csv", index=False)
@@ -462,7 +566,8 @@ Scaled units: Ue = u 1e12/p0 (dimensionless per the paper's scaling); times in s
 
 speed_vs_error.csv, one row per run:
 - solver: modal-refined | modal-paper (cylimpact.simulate.run), solve_ivp-DOP853
-  (cylimpact.baseline_ivp), fem-reference (cylimpact.reference_fem), modal-reference (N = {n_ref})
+  (cylimpact.baseline_ivp), fem-reference (cylimpact.reference_fem), modal-reference (N = {n_ref}),
+  wave (cylimpact.solvers.wave)
 - N modes per cylinder; n step divisor (dt = 80 us / n); detection; rtol_or_mesh: solve_ivp rtol
   (atol = 1e-3 rtol on scaled modal coordinates) or FE elements in the inner cylinder
 - wall_s: wall time of the run (s); setup_s: eigen-table + model build (s), shared by the modal and
@@ -474,10 +579,20 @@ speed_vs_error.csv, one row per run:
   first_impact_s, first_separation_s: the times; n_events_2ms: events in 0..2 ms; nfev (solve_ivp)
 - err_vs_refined_same_N: max |dUe1|, |dUe2| over 0..2 ms against the modal-refined run at the same N
   (the event-location error of paper mode, the integration error of solve_ivp)
+- wave rows (cylimpact.solvers.wave): h_mm is the cell width (dt = h/C; N, n NaN); wall_s the best of 3
+  runs without series; Ue1, Ue2 are read as raw (unfiltered) node values from a second identical run
+- N_i_20ms, N_c_20ms: impacts and clusters (cylimpact.analysis.clusters, gap {GAP_FRACTION}/f_T) over
+  0..20 ms at the same Delta_e, filled for modal-refined / modal-paper at n = 100, N <= {N_LONG}, and for
+  every wave row; wall_20ms_s, status_20ms: that run's wall time (s) and status;
+  err_N_c_vs_wave_ref, err_N_c_vs_modal_ref: |N_c - N_c_ref| against the finest wave run and the
+  modal-refined run at N = {N_LONG} (the modal reference N = {N_REF} or the FE reference over 20 ms would cost
+  minutes)
+long_time.csv: the 20 ms runs themselves (also t_stop_20ms_s and both references N_c_ref_wave, N_c_ref_modal).
 convergence_rates.csv: fitted log-log slopes (and local slopes) of errors and wall times against
   N, n, rtol and the FE mesh.
 speed_ratios.csv: for each target error E, the cheapest run of each solver with err <= E and the
-  wall-time ratios solve_ivp / modal-refined and FE / modal-refined (run only, and with setup).
+  wall-time ratios solve_ivp / modal-refined, FE / modal-refined and wave / modal-refined (run only,
+  and with setup for solve_ivp and FE).
 hard_cases.csv: N = 100, 0..2 ms at Delta_e = 0, 0.1, 1.9, 2.7: wall, event counts, agreement of
   the event sequence with modal-refined (events agreeing within 1 us), max |dUe1|.
 divergence.csv: 20 ms refined runs; first time |dUe1| exceeds a fraction of the peak-to-peak of

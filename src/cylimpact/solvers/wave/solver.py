@@ -4,12 +4,11 @@ Event handling (docs/methods/wave-solver.md): the interface switches between wel
 only on step boundaries (the discrete energy is then conserved to round-off through any number
 of contacts); the *recorded* times are located inside the step:
   impact     - root of the gap, which is linear within a step (exact for the discrete model);
-               the switch follows at the next step boundary, lag = t_switch - t_impact;
+               the switch goes to the nearest step boundary and the faces are moved so that they
+               meet there (the gap is exactly 0 in contact);
   separation - a tagged front (created at t = 0 or at an impact) arriving at the interface with
                a jump the smooth trend of S* cannot explain: t_step - its lag; otherwise the
-               root of S* interpolated between the step midpoints.
-The face displacements are moved by the sub-step motion at each switch, so the gap is exactly
-0 in contact and opens from the true separation time.
+               root of S* interpolated through the means of consecutive step values.
 """
 
 from __future__ import annotations

@@ -83,6 +83,8 @@ def plot(df, path):
     axs[0].semilogx(st.cells, st.ns_per_cell_step, "o-")
     axs[0].axhline(1.0, color="grey", lw=0.8, ls=":")
     axs[0].text(st.cells.min(), 1.03, "target 1 ns", color="grey", fontsize=8)
+    axs[0].set_xticks(st.cells, [str(c) for c in st.cells])
+    axs[0].minorticks_off()
     axs[0].set_xlabel("cells (inner + outer)")
     axs[0].set_ylabel("wall / (steps × cells) (ns), no contact")
     axs[0].set_ylim(0, max(1.3, 1.1 * st.ns_per_cell_step.max()))

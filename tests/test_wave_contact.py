@@ -136,12 +136,12 @@ def test_first_events_converge_at_least_first_order(delta_e):
     """First impact and first separation for h = 0.8 ... 0.05 mm against h = 0.02 mm.
 
     Every error is below 0.15 dt, i.e. O(h) uniformly over a 16x range of h.  The impacts (no
-    contact before them) converge faster: log-log slope >= 1 (measured 1.7 / 2.1); so does the
+    contact before them) converge faster: log-log slope >= 1 (measured 1.5 / 2.4); so does the
     separation at 0.5, one round trip after its impact.  The separation at 1.9 is a smooth
     crossing 48 us after the impact, and the impact's fronts lag by the sub-step offset
     delta(h) = (nearest step boundary) - t_impact, a sawtooth in h; the separation moves by
     ~0.24 delta(h).  h = 0.25, 0.2, 0.1 and 0.05 mm happen to share delta = +4.13 ns
-    (128 995.873 ns mod 10, 20, 40, 50 ns), so their errors sit at ~1.0 ns (0.1 dt at h = 0.05
+    (128 995.873 ns mod 10, 20, 40, 50 ns), so their errors sit at 0.78 ns (0.08 dt at h = 0.05
     mm) and a slope over them means nothing; the reference h = 0.02 mm has delta = +0.13 ns."""
     hs = (0.8, 0.4, 0.25, 0.2, 0.1, 0.05)
     ref = solve(case(delta_e, 2.5e-4), WaveNumerics(h_mm=0.02)).events["time"][:2]

@@ -89,11 +89,23 @@ def test_planar_limit_follows_dalembert():
     assert np.all((ratio > 7) & (ratio < 13)), ratio
 
 
-@pytest.mark.xfail(raises=ArithmeticError, strict=True,
-                   reason="modes.wavenumbers scans the phase dip from 1e-3 pi/(b-a) = 0.0157 1/m, above "
-                          "the breathing-mode root k1 = sqrt(beta_ring)/r ~ 0.0094 1/m of a 100 m ring")
-def test_planar_limit_modal_eigen_table():
-    build_eigen_set(Geometry(100.0, 100.2, 100.4), 50)
+def test_planar_limit_modal_solver_follows_dalembert():
+    """The same two-bar limit with the paper's modal method (N = 200 per cylinder, refined
+    events): the eigen-table must find the ring's breathing root k1 ~ 1/r far below pi/(b - a)
+    (modes._phase_minimum's log scan), and the impact time and contact duration follow the
+    closed form within the curvature O(L/r) and the truncation (the modal front is smeared over
+    ~(b - a)/N: measured impact +0.06 us, duration +0.10 us of 80 us)."""
+    delta_e = 5.0
+    geo = (100.0, 100.2, 100.4)
+    t_i, dur, _, _ = planar_prediction(delta_e)
+    es = build_eigen_set(Geometry(*geo), 200)
+    assert es.inner.frequency_hz[0] < 10.0 < 12000.0 < es.inner.frequency_hz[1]  # breathing, then 12.5 kHz
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ChatterWarning)
+        ev = modal_solve(case(delta_e, t_i + dur + 20e-6, geo), ModalNumerics(N=200), eigen=es).events
+    assert list(ev["kind"][:2]) == [IMPACT, SEPARATION]
+    assert abs(ev["time"][0] - t_i) < 2e-3 * t_i
+    assert abs(ev["time"][1] - ev["time"][0] - dur) < 2e-3 * dur
 
 
 # ----------------------------------------------------------------------------- first events

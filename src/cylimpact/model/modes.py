@@ -64,9 +64,20 @@ def wavenumbers(a: float, b: float, n_modes: int, mat: Material, iterations: int
 
 
 def _phase_minimum(a, b, mat: Material) -> float:
-    """Wave number (1/m) of the minimum of the initial dip of Phi, below the first root."""
+    """Wave number (1/m) of the minimum of the initial dip of Phi, below the first root.
+
+    A linear scan over (0, 1.5 pi/(b - a)] finds the dip of a thick cylinder.  A thin ring
+    (b - a << a) has its first (breathing) root at k ~ 1/a, far below pi/(b - a): when the scan
+    misses the dip (Phi >= 0 at its minimum), a log-spaced scan down to 1e-6 pi/(b - a) finds it."""
     k = np.linspace(1e-3, 1.5, 1501) * np.pi / (b - a)
-    return float(k[np.argmin(phase_difference(k, a, b, mat.beta))])
+    phi = phase_difference(k, a, b, mat.beta)
+    if phi.min() < 0.0:
+        return float(k[np.argmin(phi)])
+    k = np.geomspace(1e-6, 1.5, 6001) * np.pi / (b - a)
+    phi = phase_difference(k, a, b, mat.beta)
+    if phi.min() >= 0.0:
+        raise ArithmeticError(f"cylinder ({a}, {b}): no dip of the frequency equation's phase found")
+    return float(k[np.argmin(phi)])
 
 
 def _eps1(k, r, ca, cb):

@@ -6,11 +6,12 @@
 #
 # profiles/default/ is picked up automatically by Snakemake as the workflow profile.
 import os
+import sys
 
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import min_version, validate
 
-from cylimpact.config import ConfigError, validate_config
+from cylimpact.config import ConfigError, load_workflow_config
 
 min_version("8.10")
 
@@ -31,14 +32,20 @@ if not workflow.overwrite_configfiles:
     configfile: "config/config.yaml"
 
 
-# 1) physical and structural checks: one clean message naming key, value and what is allowed.
-#    This runs while the Snakefile is parsed, i.e. before any job is planned or run.
+# The configuration, checked while the Snakefile is parsed (before any job is planned or run):
+# the config files are re-read with duplicate keys rejected; the --config overrides (which
+# Snakemake passes as strings below the top level) are typed by the schema; then the schema,
+# physical, load and cost checks (cylimpact.config). One message naming key, value and what is
+# allowed; nothing under results/ is created.
+CONFIG_FILES = [str(p) for p in workflow.overwrite_configfiles] or ["config/config.yaml"]
 try:
-    validate_config(config)
+    _checked = load_workflow_config(CONFIG_FILES, workflow.config_settings.config)
 except ConfigError as exc:
     raise WorkflowError(str(exc)) from None
+config.clear()
+config.update(_checked)
 
-# 2) Snakemake's own JSON-schema check (same schema; a symlink to the package's copy).
+# Snakemake's own JSON-schema check (same schema; a symlink to the package's copy).
 validate(config, "workflow/schemas/config.schema.json")
 
 
@@ -62,4 +69,5 @@ include: "workflow/rules/simulate.smk"
 include: "workflow/rules/analysis.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/report.smk"
+include: "workflow/rules/index.smk"
 include: "workflow/rules/benchmarks.smk"

@@ -19,8 +19,7 @@ rule counts:
         "results/benchmarks/rules/counts/{sweep}.tsv"
     threads: 1
     resources:
-        mem_mb=2000,
-        runtime=10,
+        **reader_resources("counts"),
     script:
         "../scripts/counts.py"
 
@@ -41,8 +40,7 @@ rule spectra:
         "results/benchmarks/rules/spectra/{sweep}.tsv"
     threads: 1
     resources:
-        mem_mb=2000,
-        runtime=10,
+        **reader_resources("spectra"),
     script:
         "../scripts/spectra.py"
 
@@ -65,7 +63,6 @@ rule dimension:
         "results/benchmarks/rules/dimension/{sweep}.tsv"
     threads: 1
     resources:
-        mem_mb=4000,
-        runtime=30,
+        **reader_resources("dimension"),
     script:
         "../scripts/dimension.py"

@@ -3,11 +3,17 @@
 # TARGETS: what `rule all` builds. Each rule file appends paths, or zero-argument functions
 # returning lists of paths (evaluated when the DAG is built), e.g.
 #     TARGETS.append(lambda: expand("results/figures/{fig}.pdf", fig=FIGURES))
+#
+# Paths come from cylimpact.config.layout, costs from cylimpact.config.cost: the previews, the
+# run index and the report use the same functions, so they read exactly the files named here.
+import json
 import os
 from pathlib import Path
 
-import cylimpact
-from cylimpact.config import all_sweeps
+from cylimpact.config import all_sweeps, config_hash, figure_hash, job_costs, sweep_chunks
+from cylimpact.config import figure_sweeps as _figure_sweeps
+from cylimpact.config import layout
+from cylimpact.config.cost import REPORT_COST
 
 TARGETS = []
 
@@ -23,11 +29,30 @@ def all_targets():
     return out
 
 
+def _rel(p):
+    """A path relative to the working directory when inside it (config files, code inputs)."""
+    try:
+        return str(Path(p).resolve().relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(p)
+
+
+# ------------------------------------------------------------------ configuration identity
+
+CONFIG_HASH = config_hash(config)
+# what every figure and the report record about the configuration they were made from
+PROVENANCE = {"config_hash": CONFIG_HASH, "config_files": [_rel(p) for p in CONFIG_FILES],
+              "overrides": bool(workflow.config_settings.config)}
+# Handed to the jobs through the environment, not as params: params are a rerun trigger, and a
+# figure whose inputs did not change must not rerun because another figure's entry did.
+os.environ["CYLIMPACT_PROVENANCE"] = json.dumps(PROVENANCE, sort_keys=True)
+
 # ------------------------------------------------------------------ sweeps and eigen-tables
 
 SWEEPS = all_sweeps(config)  # {sweep_id: resolved sweep}, every figure
-CYLINDERS = ("inner", "outer", "total")
+CYLINDERS = layout.CYLINDERS
 EIGEN_DIR = "results/eigen"
+COSTS = job_costs(config)    # memory and time estimates of every job (rules' resources)
 
 
 def needed_eigen_tables(sweeps=None):
@@ -38,7 +63,7 @@ def needed_eigen_tables(sweeps=None):
 
 def eigen_paths(geometry, N):
     """{'inner'|'outer'|'total': path} of one (geometry, N) set."""
-    return {c: f"{EIGEN_DIR}/{geometry}/{c}_N{N}.h5" for c in CYLINDERS}
+    return layout.eigen_paths(geometry, N)
 
 
 def eigen_targets(sweeps=None):
@@ -51,22 +76,14 @@ def eigen_targets(sweeps=None):
 # Snakemake does not see changes to installed Python code. Every package module a rule's script
 # imports, directly or not (read from the source by cylimpact.import_graph), is listed as an
 # input of that rule, so an edit to one of them reruns exactly the rules that use it
-# (modification-time trigger). The files are those of the cylimpact actually imported here
-# (with the editable install: src/cylimpact/).
+# (tests/test_rerun.py edits every module and checks Snakemake's plan). The files are those of
+# the cylimpact actually imported here (with the editable install: src/cylimpact/).
 from cylimpact.import_graph import dependencies
-
-
-def _display_path(p: Path) -> str:
-    """Path relative to the working directory when inside it, absolute otherwise."""
-    try:
-        return str(p.relative_to(Path.cwd().resolve()))
-    except ValueError:
-        return str(p)
 
 
 def code_inputs(*roots):
     """Package files imported by the given workflow scripts (paths) or package modules (dotted)."""
-    return [_display_path(p) for p in dependencies(*roots)]
+    return [_rel(p) for p in dependencies(*roots)]
 
 
 def benchmark_path(rule_name, stem):
@@ -79,7 +96,6 @@ def log_path(rule_name, stem):
 
 # ------------------------------------------------------------------ sweeps, chunks and figures
 
-from cylimpact.config import sweep_chunks, resolved_sweep, sweep_id
 from cylimpact.figures import NEEDS as FIGURE_NEEDS
 
 RUNS_PER_JOB = config["numerics"]["runs_per_job"]
@@ -99,21 +115,17 @@ def chunk_of(sid, N, index):
 
 
 def sim_files(sid):
-    return [f"results/sim/{sid}/N{c['N']}_c{c['index']}.h5" for c in chunks(sid)]
+    return layout.sim_files(sid, SWEEPS[sid], RUNS_PER_JOB)
 
 
 def figure_sweeps(fig):
     """Sweep ids of one figure, in the order of its config entry."""
     if fig not in config["figures"]:
         raise WorkflowError(f"figure {fig!r} is not defined in the config; defined: {FIGURES}")
-    return [sweep_id(resolved_sweep(config, sw)) for sw in config["figures"][fig]["sweeps"]]
+    return [sid for _, _, sid in _figure_sweeps(config, fig)]
 
 
-ANALYSIS_FILES = {
-    "counts": ("counts.csv", "clusters.csv"),
-    "spectra": ("spectra.h5", "peaks.csv"),
-    "dimension": ("dimension.csv", "dimension_curves.h5"),
-}
+ANALYSIS_FILES = layout.ANALYSIS_FILES
 
 
 def figure_inputs(fig):
@@ -124,5 +136,86 @@ def figure_inputs(fig):
             if need == "series":
                 out += sim_files(sid)
             else:
-                out += [f"results/analysis/{sid}/{name}" for name in ANALYSIS_FILES[need]]
+                out += [layout.analysis_path(sid, name) for name in ANALYSIS_FILES[need]]
     return out
+
+
+def figure_provenance(fig):
+    """What a figure records (a rule param: it changes exactly when the figure's inputs do)."""
+    return {"figure": fig, "figure_hash": figure_hash(config, fig)}
+
+
+# ------------------------------------------------------------------ resources from the cost model
+
+
+def _chunk_cost(wc):
+    return COSTS.chunk(SWEEPS[wc.sweep], chunk_of(wc.sweep, wc.N, wc.chunk), wc.sweep)
+
+
+def simulate_resources():
+    return dict(mem_mb=lambda wc: _chunk_cost(wc).mem_mb_int, runtime=lambda wc: _chunk_cost(wc).runtime_min)
+
+
+def eigen_resources():
+    return dict(mem_mb=lambda wc: COSTS.eigen(int(wc.N)).mem_mb_int,
+                runtime=lambda wc: COSTS.eigen(int(wc.N)).runtime_min)
+
+
+def reader_resources(rule_name):
+    return dict(mem_mb=lambda wc: COSTS.reader(SWEEPS[wc.sweep], wc.sweep, rule_name).mem_mb_int,
+                runtime=lambda wc: COSTS.reader(SWEEPS[wc.sweep], wc.sweep, rule_name).runtime_min)
+
+
+def figure_resources():
+    return dict(mem_mb=lambda wc: COSTS.figure(wc.fig).mem_mb_int, runtime=lambda wc: COSTS.figure(wc.fig).runtime_min)
+
+
+# ------------------------------------------------------------------ leftovers of killed jobs
+
+# A job killed with SIGKILL cannot remove its temporary '.<name>.<host>.<pid>.*.part' file; the
+# next real run removes every such file whose writer is gone (cylimpact.io.atomic).
+onstart:
+    from cylimpact.io.atomic import remove_stale_parts
+
+    for _p in remove_stale_parts("results"):
+        print(f"removed the leftover temporary file {_p}", file=sys.stderr)
+
+
+# ------------------------------------------------------------------ snakemake --report
+
+# The HTML report embeds whatever figures exist. A tree built from another configuration (say
+# config/ci.yaml, then `snakemake --report` with the default config) would be shown as the full
+# reproduction, so the report is refused unless every figure and report file was made from
+# what the current configuration asks for (the hashes each one records).
+def _report_requested():
+    return any(a == "--report" or a.startswith("--report=") for a in sys.argv[1:])
+
+
+def check_tree_for_report():
+    from cylimpact.io.provenance import read_png_provenance, read_report_provenance
+
+    stale = []
+    for fig in FIGURES:
+        png = layout.figure_path(fig)
+        if not os.path.exists(png):
+            continue
+        rec = read_png_provenance(png)
+        if rec.get("figure_hash") != figure_hash(config, fig):
+            stale.append((png, rec))
+    md = "results/report/report.md"
+    if os.path.exists(md):
+        rec = read_report_provenance(md)
+        if rec.get("config_hash") != CONFIG_HASH:
+            stale.append((md, rec))
+    if stale:
+        path, rec = stale[0]
+        made = ", ".join(rec.get("config_files", [])) or "an unrecorded configuration"
+        raise WorkflowError(
+            f"snakemake --report: {path} (and {len(stale) - 1} more) was made from {made} "
+            f"(config hash {rec.get('config_hash', '?')}), not from the current configuration "
+            f"{', '.join(PROVENANCE['config_files'])} ({CONFIG_HASH}); run snakemake with the same "
+            f"--configfile/--config first, or ask for the report of the configuration that made it")
+
+
+if _report_requested():
+    check_tree_for_report()

@@ -1,15 +1,11 @@
 # Stage 1: eigen-tables. One job writes the three tables of a (geometry, N) set because the
-# total table's cross projections need the inner and outer modes as well.
+# total table's cross projections need the inner and outer modes as well. mem_mb and runtime
+# come from the cost model (~6 N^2 doubles, ~1.5 us x N^2).
+import re
 
 GEOMETRY_NAMES = sorted(config["geometries"])
 
 TARGETS.append(eigen_targets)
-
-
-def _eigen_mem_mb(wildcards):
-    # two N x N float64 cross-projection matrices plus work arrays; generous for N <= 2000
-    N = int(wildcards.N)
-    return 500 + (40 * N * N * 8) // 10**6
 
 
 rule eigen_table:
@@ -24,7 +20,7 @@ rule eigen_table:
         radii=lambda wc: dict(config["geometries"][wc.geometry]),
         material=dict(config["material"]),
     wildcard_constraints:
-        geometry="|".join(GEOMETRY_NAMES),
+        geometry="|".join(re.escape(g) for g in GEOMETRY_NAMES),
         N=r"[1-9][0-9]*",
     log:
         "results/logs/eigen_table/{geometry}_N{N}.log",
@@ -32,7 +28,6 @@ rule eigen_table:
         "results/benchmarks/rules/eigen_table/{geometry}_N{N}.tsv"
     threads: 1
     resources:
-        mem_mb=_eigen_mem_mb,
-        runtime=10,
+        **eigen_resources(),
     script:
         "../scripts/eigen_table.py"

@@ -16,6 +16,7 @@ rule figure:
         sweeps=lambda wc: {sid: SWEEPS[sid] for sid in figure_sweeps(wc.fig)},
         order=lambda wc: figure_sweeps(wc.fig),
         analysis=config["analysis"],
+        provenance=lambda wc: figure_provenance(wc.fig),
     wildcard_constraints:
         fig=r"fig[0-9]{2}",
     log:
@@ -24,8 +25,7 @@ rule figure:
         "results/benchmarks/rules/figure/{fig}.tsv"
     threads: 1
     resources:
-        mem_mb=3000,
-        runtime=10,
+        **figure_resources(),
     script:
         "../scripts/figure.py"
 

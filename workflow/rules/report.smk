@@ -2,6 +2,21 @@
 
 TARGETS.append(["results/report/report.md", "results/report/claims.csv"])
 
+# Tables of `snakemake benchmarks` the report shows when they exist (title -> CSV). The ones that
+# exist are inputs, so running the benchmarks reruns the report: report.md never shows counts
+# that depend on files it did not declare.
+BENCHMARK_TABLES = {
+    "Speed against error": "results/benchmarks/speed_vs_error.csv",
+    "Spectral claims S1-S3 in realisations De (1 + eps)": "results/benchmarks/spectral_robustness.csv",
+    "Solver speed": "results/benchmarks/solver.csv",
+    "Solver speed across the clearance sweep (N = 200, n = 100, 50 ms)": "results/benchmarks/solver_sweep.csv",
+    "Energy audit scaling": "results/benchmarks/energy_scaling.csv",
+    "Hard cases of the modal solver (check, result, time)": "results/benchmarks/hard_cases_solver.csv",
+    "Hard cases: solve_ivp against the modal solver": "results/benchmarks/hard_cases.csv",
+    "Speed ratios at equal error": "results/benchmarks/speed_ratios.csv",
+    "Convergence rates": "results/benchmarks/convergence_rates.csv",
+}
+
 REPORT_FIGS = [f for f in ("fig02", "fig04", "fig05", "fig07", "fig10", "fig11", "fig14") if f in config["figures"]]
 
 
@@ -10,18 +25,21 @@ rule report:
         data=lambda wc: sorted({f for fig in REPORT_FIGS for f in figure_inputs(fig) if "results/analysis/" in f}),
         figures=lambda wc: expand("results/figures/{fig}.png", fig=FIGURES),
         code=code_inputs("workflow/scripts/report.py"),
+        benchmarks=lambda wc: [p for p in BENCHMARK_TABLES.values() if os.path.exists(p)],
     output:
         md="results/report/report.md",
         csv=report("results/report/claims.csv", category="Reproduction report", labels={"table": "claims"}),
     params:
         config=config,
+        config_hash=CONFIG_HASH,
+        benchmark_tables=BENCHMARK_TABLES,
     log:
         "results/logs/report/report.log",
     benchmark:
         "results/benchmarks/rules/report/report.tsv"
     threads: 1
     resources:
-        mem_mb=2000,
-        runtime=10,
+        mem_mb=REPORT_COST.mem_mb_int,
+        runtime=REPORT_COST.runtime_min,
     script:
         "../scripts/report.py"

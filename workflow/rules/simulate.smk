@@ -1,6 +1,7 @@
 # Stage 2: per-clearance simulation. A sweep's runs are batched into jobs of at most
 # numerics.runs_per_job runs with one N each, so a sweep of hundreds of clearances costs a few
-# jobs, not hundreds (local runs ignore `group:`).
+# jobs, not hundreds (local runs ignore `group:`). mem_mb and runtime come from the cost model
+# (cylimpact.config.cost), which also sets each run's watchdog.
 
 
 def _sim_eigen(wc):
@@ -21,12 +22,13 @@ rule simulate:
         N=r"[1-9][0-9]*",
         chunk=r"[0-9]+",
     log:
-        "results/logs/simulate/{sweep}_N{N}_c{chunk}.log",
+        log="results/logs/simulate/{sweep}_N{N}_c{chunk}.log",
+        # per-run wall times: a log, not an output, so that two identical runs give identical outputs
+        timings="results/benchmarks/runs/{sweep}/N{N}_c{chunk}.csv",
     benchmark:
         "results/benchmarks/rules/simulate/{sweep}_N{N}_c{chunk}.tsv"
     threads: 1
     resources:
-        mem_mb=2000,
-        runtime=60,
+        **simulate_resources(),
     script:
         "../scripts/simulate_chunk.py"

@@ -1,10 +1,13 @@
 """Snakemake script of rule report: claims.csv and report.md from the figures' stage outputs."""
+import json
+import os
 from pathlib import Path
 
 import pandas as pd
 
 from cylimpact.report import claims as report
 from cylimpact.io.atomic import write_csv, write_text
+from cylimpact.io.provenance import report_header
 from cylimpact.config import validate_config
 from cylimpact.figures.preview import context
 
@@ -47,15 +50,7 @@ with open(sm.log[0], "w") as log:
     table = report.add_reasons(report.robustness(pd.DataFrame(rows), pd.read_csv(rob) if rob.exists() else None))
     write_csv(table[["id", "claim", "paper_value", "our_value", "unit", "tolerance", "verdict"]], sm.output.csv)
     extra = []
-    for title, path in (("Speed against error", "results/benchmarks/speed_vs_error.csv"),
-                        ("Spectral claims S1-S3 in realisations De (1 + eps)", "results/benchmarks/spectral_robustness.csv"),
-                        ("Solver speed", "results/benchmarks/solver.csv"),
-                        ("Solver speed across the clearance sweep (N = 200, n = 100, 50 ms)", "results/benchmarks/solver_sweep.csv"),
-                        ("Energy audit scaling", "results/benchmarks/energy_scaling.csv"),
-                        ("Hard cases of the modal solver (check, result, time)", "results/benchmarks/hard_cases_solver.csv"),
-                        ("Hard cases: solve_ivp against the modal solver", "results/benchmarks/hard_cases.csv"),
-                        ("Speed ratios at equal error", "results/benchmarks/speed_ratios.csv"),
-                        ("Convergence rates", "results/benchmarks/convergence_rates.csv")):
+    for title, path in dict(sm.params.benchmark_tables).items():
         if Path(path).exists():
             png = Path(path).with_suffix(".png")
             img = f"\n\n![{png.name}](../benchmarks/{png.name})" if png.exists() else ""
@@ -93,5 +88,9 @@ with open(sm.log[0], "w") as log:
                          "([reproduction notes A13](../../docs/reproduction-notes.md)).\n\n"
                          + report.md_table(sens, floatfmt="{:g}")))
     figs = [Path(p).name for p in sm.input.figures if p.endswith(".png")]
-    write_text(report.markdown(table, figs, extra), sm.output.md)
+    prov = {**json.loads(os.environ.get("CYLIMPACT_PROVENANCE", "{}")), "config_hash": sm.params.config_hash}
+    made = (f"Made from the configuration {', '.join(f'`{p}`' for p in prov.get('config_files', [])) or '(unrecorded)'}"
+            f"{' with --config overrides' if prov.get('overrides') else ''} (config hash `{prov['config_hash']}`); "
+            f"benchmark tables present: {len(sm.input.benchmarks)}.\n\n")
+    write_text(report_header(prov) + made + report.markdown(table, figs, extra), sm.output.md)
     print(table.to_string(), file=log)

@@ -4,6 +4,7 @@ from cylimpact.pipeline.simulate import set_threads, simulate_chunk
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 set_threads(sm.threads)
-with open(sm.log[0], "w") as log:
+with open(sm.log.log, "w") as log:
     paths = dict(zip(CYLINDERS, sm.input.eigen))
-    simulate_chunk(dict(sm.params.spec), dict(sm.params.chunk), paths, sm.output[0], log=log)
+    simulate_chunk(dict(sm.params.spec), dict(sm.params.chunk), paths, sm.output[0], log=log,
+                   timings_path=sm.log.timings)

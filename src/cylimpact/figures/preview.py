@@ -2,30 +2,45 @@
 
     python -m cylimpact.figures.preview fig04 --config config/ci.yaml --out /tmp/fig04.png
 
-The stage outputs must exist (e.g. `snakemake --configfile config/ci.yaml figure_data`).
+The stage outputs must exist (e.g. `snakemake --configfile config/ci.yaml figure_data`).  Only
+the files the configuration's workflow names are read (cylimpact.config.layout): a simulation
+file left over from another chunk layout (after `numerics.runs_per_job` changed) is ignored, and
+one whose runs are not the ones the current layout puts there is refused.
 """
 
 from __future__ import annotations
 
 import argparse
-import glob
+import sys
 from pathlib import Path
 
-from cylimpact.config import load_config, resolved_sweep, sweep_id
+from cylimpact.config import ConfigError, config_hash, figure_hash, figure_sweeps, load_config
+from cylimpact.config.layout import analysis_path, sim_files
+from cylimpact.figures import NEEDS
 from cylimpact.figures.style import FigureContext, render
+from cylimpact.io.runs import SimulationFileError
+
+ANALYSIS = {"counts": ("counts.csv", "clusters.csv"), "spectra": ("spectra.h5", "peaks.csv"),
+            "dimension": ("dimension.csv", "dimension_curves.h5")}
 
 
-def context(cfg: dict, fig: str) -> FigureContext:
+def context(cfg: dict, fig: str, config_files=()) -> FigureContext:
+    """The FigureContext the workflow's figure rule would build for `fig` under `cfg`."""
     if fig not in cfg["figures"]:
         raise SystemExit(f"figure {fig!r} is not defined in the config; defined: {sorted(cfg['figures'])}")
     entry = cfg["figures"][fig]
-    sweeps = {}
-    for sw in entry["sweeps"]:
-        res = resolved_sweep(cfg, sw)
-        sweeps.setdefault(sweep_id(res), res)
-    order = [sweep_id(resolved_sweep(cfg, sw)) for sw in entry["sweeps"]]
-    files = sorted(f for sid in sweeps for f in glob.glob(f"results/sim/{sid}/*.h5"))
-    return FigureContext(fig, entry, sweeps, order, files, cfg["analysis"])
+    sweeps, order, files = {}, [], []
+    rpj = cfg["numerics"]["runs_per_job"]
+    for _, res, sid in figure_sweeps(cfg, fig):
+        order.append(sid)
+        if sid in sweeps:
+            continue
+        sweeps[sid] = res
+        for need in NEEDS[fig]:
+            files += sim_files(sid, res, rpj) if need == "series" else [analysis_path(sid, n) for n in ANALYSIS[need]]
+    provenance = {"figure": fig, "figure_hash": figure_hash(cfg, fig), "config_hash": config_hash(cfg),
+                  "config_files": [str(p) for p in config_files], "preview": True}
+    return FigureContext(fig, entry, sweeps, order, files, cfg["analysis"], provenance, runs_per_job=rpj)
 
 
 def main(argv=None):
@@ -35,9 +50,19 @@ def main(argv=None):
     p.add_argument("--out", type=Path, default=None, help="PNG path (a PDF is written beside it)")
     a = p.parse_args(argv)
     out = a.out or Path(f"/tmp/{a.fig}.png")
-    render(context(load_config(a.config), a.fig), out, out.with_suffix(".pdf"))
+    try:
+        ctx = context(load_config(a.config), a.fig, [a.config])
+        missing = [f for f in ctx.files if not Path(f).exists()]
+        if missing:
+            raise SystemExit(f"preview {a.fig}: {len(missing)} input file(s) missing, e.g. {missing[0]}; build them "
+                             f"with: snakemake --configfile {a.config} figure_data")
+        render(ctx, out, out.with_suffix(".pdf"))
+    except (ConfigError, SimulationFileError) as exc:
+        print(f"preview {a.fig}: error: {exc}", file=sys.stderr)
+        return 2
     print(f"wrote {out} and {out.with_suffix('.pdf')}")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

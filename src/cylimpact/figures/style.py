@@ -16,6 +16,7 @@ import pandas as pd  # noqa: E402
 from cylimpact.io.analysis import read_dimension_curves, read_spectra  # noqa: E402
 from cylimpact.io.runs import read_sweep  # noqa: E402
 from cylimpact.io.atomic import atomic_path  # noqa: E402
+from cylimpact.io.provenance import pdf_metadata, png_metadata  # noqa: E402
 
 plt.rcParams.update({"figure.dpi": 110, "savefig.dpi": 150, "font.size": 9, "axes.titlesize": 9,
                      "axes.labelsize": 9, "legend.fontsize": 8, "axes.grid": True, "grid.alpha": 0.3,
@@ -35,6 +36,8 @@ class FigureContext:
     order: list                  # sweep ids in the order of the figure's config entry
     files: list                  # every input file of the figure
     analysis: dict = field(default_factory=dict)
+    provenance: dict = field(default_factory=dict)   # recorded in the PNG and PDF (io.provenance)
+    runs_per_job: int | None = None  # given: each simulation file must hold the runs this layout puts there
 
     def _files(self, sid):
         """The sweep's simulation files in run order (N in config order, then chunk index), the
@@ -49,7 +52,12 @@ class FigureContext:
 
     def runs(self, sid, series=True):
         """Runs of a sweep (params, events, series) from its simulation files."""
-        return read_sweep(self._files(sid), self.sweeps[sid], series=series)
+        chunks = None
+        if self.runs_per_job is not None:
+            from cylimpact.config import sweep_chunks
+
+            chunks = sweep_chunks(self.sweeps[sid], self.runs_per_job)
+        return read_sweep(self._files(sid), self.sweeps[sid], series=series, chunks=chunks)
 
     def table(self, sid, name):
         """An analysis CSV (counts, clusters, peaks, dimension) of a sweep."""
@@ -74,15 +82,17 @@ def caption(spec: dict, extra: str = "") -> str:
             f"{spec['detection']} events" + (f", {extra}" if extra else ""))
 
 
-def save(fig, png, pdf):
-    """Write the figure as PNG and PDF, each atomically."""
+def save(fig, png, pdf, provenance: dict | None = None):
+    """Write the figure as PNG and PDF, each atomically, with the provenance record in both."""
     for path in (png, pdf):
+        fmt = Path(path).suffix[1:]
+        meta = (png_metadata if fmt == "png" else pdf_metadata)(provenance or {}) if fmt in ("png", "pdf") else None
         with atomic_path(path) as tmp:
-            fig.savefig(tmp, format=Path(path).suffix[1:], bbox_inches="tight")
+            fig.savefig(tmp, format=fmt, bbox_inches="tight", metadata=meta)
     plt.close(fig)
 
 
 def render(ctx: FigureContext, png, pdf):
     """Render figure ctx.name with its module's `draw(ctx) -> matplotlib Figure`."""
     mod = importlib.import_module(f"cylimpact.figures.{ctx.name}")
-    save(mod.draw(ctx), png, pdf)
+    save(mod.draw(ctx), png, pdf, ctx.provenance)

@@ -9,6 +9,8 @@ import numpy as np
 
 from cylimpact import __version__
 from cylimpact.io.atomic import atomic_h5
+from cylimpact.io.hdf5 import dataset
+from cylimpact.solvers.base import SERIES_UNITS
 
 
 def write_spectra(path, spec_arrays: dict, runs: list, t_cut_s: float, window: str = "hann"):
@@ -20,8 +22,9 @@ def write_spectra(path, spec_arrays: dict, runs: list, t_cut_s: float, window: s
             g = f.require_group(f"runs/{k:04d}")
             g.attrs.update({key: runs[k].params[key] for key in ("delta_e", "N", "n", "detection")})
             gq = g.create_group(q)
-            gq.create_dataset("freq_hz", data=freq.astype(np.float32), compression="gzip").attrs["unit"] = "Hz"
-            gq.create_dataset("amplitude", data=amp.astype(np.float32), compression="gzip")
+            dataset(gq, "freq_hz", freq.astype(np.float32), "Hz", compression="gzip")
+            dataset(gq, "amplitude", amp.astype(np.float32),
+                    f"{SERIES_UNITS[q]} (single-sided amplitude, window-corrected)", compression="gzip")
 
 
 def read_spectra(path) -> dict:
@@ -43,9 +46,9 @@ def write_dimension_curves(path, curves: dict, runs: list):
             g = f.create_group(f"runs/{k:04d}")
             g.attrs.update({"delta_e": runs[k].params["delta_e"], "D1": r.d1, "D1_err": r.d1_err,
                             "region": json.dumps([int(r.region[0]), int(r.region[1])]), "n_points": r.n_points})
-            g.create_dataset("log_inv_eps", data=r.log_inv_eps).attrs["unit"] = "ln(1/eps), eps relative to the box"
-            g.create_dataset("info", data=r.info).attrs["unit"] = "nats"
-            g.create_dataset("local_slope", data=r.local_slope)
+            dataset(g, "log_inv_eps", r.log_inv_eps, "ln(1/eps), eps relative to the box")
+            dataset(g, "info", r.info, "nats")
+            dataset(g, "local_slope", r.local_slope, "1 (d info / d ln(1/eps), nats per nat)")
 
 
 def read_dimension_curves(path) -> dict:

@@ -9,6 +9,7 @@ import numpy as np
 
 from cylimpact import __version__
 from cylimpact.io.atomic import atomic_h5
+from cylimpact.io.hdf5 import dataset
 from cylimpact.model.eigen_table import UNITS, CylinderTable, EigenSet
 from cylimpact.model.material import Geometry, Material
 
@@ -37,8 +38,7 @@ def write_table(es: EigenSet, name: str, path) -> None:
             items += [("cross_inner_to_total", es.cross_inner_to_total),
                       ("cross_outer_to_total", es.cross_outer_to_total)]
         for key, val in items:
-            d = f.create_dataset(key, data=np.asarray(val, dtype=np.float64))
-            d.attrs["unit"] = UNITS[key]
+            dataset(f, key, np.asarray(val, dtype=np.float64), UNITS[key])
 
 
 def _read_table(path, geo: Geometry, n_modes: int, mat: Material, name: str):
@@ -49,9 +49,10 @@ def _read_table(path, geo: Geometry, n_modes: int, mat: Material, name: str):
         with h5py.File(path, "r") as f:
             a = dict(f.attrs)
             data = {k: f[k][()] for k in f.keys()}
-    except OSError as exc:
+    except (OSError, KeyError, ValueError) as exc:
         raise EigenTableError(f"eigen-table {path} is unreadable or truncated ({exc}); delete it and rerun") from exc
-    want = {"cylinder": name, "a1_m": geo.a1, "b1_m": geo.b1, "b2_m": geo.b2, "N": n_modes,
+    a_want, b_want = geo.cylinder(name)
+    want = {"cylinder": name, "a1_m": geo.a1, "b1_m": geo.b1, "b2_m": geo.b2, "a_m": a_want, "b_m": b_want, "N": n_modes,
             "lam_Pa": mat.lam, "mu_Pa": mat.mu, "C_m_per_s": mat.wave_speed}
     for key, val in want.items():
         if key not in a or (a[key] != val if isinstance(val, str) else not np.isclose(a[key], val, rtol=1e-12)):
@@ -60,9 +61,53 @@ def _read_table(path, geo: Geometry, n_modes: int, mat: Material, name: str):
     missing = [k for k in ARRAYS if k not in data]
     if missing or len(data["wavenumber"]) != n_modes:
         raise EigenTableError(f"eigen-table {path} is incomplete (missing {missing}); delete it and rerun")
+    check_table(path, data, a["a_m"], a["b_m"], n_modes, mat, name)
     tab = CylinderTable(name, a["a_m"], a["b_m"], *(data[k] for k in ARRAYS),
                         proj={k[5:]: v for k, v in data.items() if k.startswith("proj_")})
     return tab, data
+
+
+FREQUENCY_RTOL = 1e-12   # frequency_hz is written as wavenumber C / 2 pi: it must agree to rounding
+
+
+def check_table(path, data: dict, a: float, b: float, n_modes: int, mat: Material, name: str) -> None:
+    """Reject a table whose contents cannot be a set of radial modes of a <= r <= b (a bit
+    flipped on disk, an edited or foreign file): every array finite and of the right shape;
+    wave numbers strictly increasing, root m inside ((m - 2) pi, m pi) / (b - a) (the bracket
+    modes.wavenumbers proves); frequency_hz = wavenumber C / 2 pi; U(a) > 0 (the sign convention)."""
+    def bad(what):
+        raise EigenTableError(f"eigen-table {path} is damaged: {what}; delete it and rerun")
+
+    square = ("cross_inner_to_total", "cross_outer_to_total")
+    for k, v in data.items():
+        v = np.asarray(v)
+        want = (n_modes, n_modes) if k in square else (n_modes,)
+        if v.shape != want:
+            bad(f"{k} has shape {v.shape}, expected {want}")
+        if not np.all(np.isfinite(v)):
+            i = np.unravel_index(int(np.flatnonzero(~np.isfinite(v.ravel()))[0]), v.shape)
+            bad(f"{k}{list(i)} = {v[i]!r} is not finite")
+    k = np.asarray(data["wavenumber"], dtype=float)
+    if n_modes > 1 and not np.all(np.diff(k) > 0):
+        i = int(np.flatnonzero(np.diff(k) <= 0)[0])
+        bad(f"wavenumber is not strictly increasing at modes {i + 1}, {i + 2} ({k[i]!r}, {k[i + 1]!r} 1/m)")
+    m = np.arange(1, n_modes + 1)
+    x = k * (b - a) / np.pi
+    out = np.flatnonzero((x <= m - 2) | (x >= m))
+    if out.size:
+        i = int(out[0])
+        bad(f"wavenumber[{i}] = {k[i]!r} 1/m is outside mode {i + 1}'s interval ({max(i - 1, 0)}, {i + 1}) "
+            f"pi/(b - a) = ({max(i - 1, 0) * np.pi / (b - a):.6g}, {(i + 1) * np.pi / (b - a):.6g}) 1/m")
+    f = np.asarray(data["frequency_hz"], dtype=float)
+    f_want = k * mat.wave_speed / (2 * np.pi)
+    off = np.flatnonzero(np.abs(f - f_want) > FREQUENCY_RTOL * np.abs(f_want))
+    if off.size:
+        i = int(off[0])
+        bad(f"frequency_hz[{i}] = {f[i]!r} Hz differs from wavenumber C / 2 pi = {f_want[i]!r} Hz")
+    ua = np.asarray(data["U_a"], dtype=float)
+    if np.any(ua <= 0):
+        i = int(np.flatnonzero(ua <= 0)[0])
+        bad(f"U_a[{i}] = {ua[i]!r} violates the sign convention U(a) > 0")
 
 
 def read_eigen_set(paths: dict, geo: Geometry, n_modes: int, mat: Material | None = None) -> EigenSet:

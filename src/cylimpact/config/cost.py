@@ -1,0 +1,419 @@
+"""Cost model: memory and wall time of every job a configuration plans, known before it runs.
+
+Validation rejects a configuration whose jobs would not fit (`limits.max_mem_mb` per job,
+`limits.max_job_hours` per job, `limits.max_jobs` and `limits.max_runs` in all), with one message
+naming the key and the estimate; the workflow sets each rule's `mem_mb` and `runtime` from the
+same estimates; the simulate jobs arm a watchdog at a multiple of them.
+
+Estimates are upper bounds, not predictions: the number of events of a run is bounded by its
+chatter cap, max_events_per_ms x (ceil(t_end_ms) + 1) (the solver stops a run beyond it), and
+every array a job holds is counted as if it were touched.  Constants were measured on this
+project's machine (2-core Xeon, 2 MiB L2 per core; `snakemake benchmarks` and
+docs/methods/speed-vs-error.md): eigen-tables ~1.5 us x N^2 (N = 2000 in 3.8-5.6 s) and ~6 N^2
+doubles; the modal kernel 0.42 ns per mode-step with 2N oscillators separated (N in contact:
+2N is the bound), ~33-72 us per event at N = 200 (two N x N projections and the event search),
+rising steeply once the N x N matrices leave the L2 cache (~10 ms per event at N = 1000-2000).
+
+Each solver is one `SolverCost` in `SOLVERS`; a new solver adds an entry (its time step, its
+per-step work and its per-event work).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from cylimpact.config.errors import ConfigError, key
+from cylimpact.config.layout import eigen_path, figure_path, sim_path
+from cylimpact.config.schema import figure_needs
+from cylimpact.config.sweeps import figure_sweeps, n_delta_e, solver_of, sweep_chunks, sweep_size
+
+MB = 1e6
+DOUBLE = 8
+EVENT_COLUMNS = 9            # time, kind, Ue1, Ue2, P2e_peak, energy_before/after, arm_delay, forced
+BASE_MB = 300.0              # a job's Python with numpy, scipy, numba, h5py, pandas loaded
+FIGURE_BASE_MB = 450.0       # ... and matplotlib
+
+# Defaults of `limits` (this machine: 2 cores, 24 GiB): two jobs may run at once, so one job may
+# use at most half the memory; no job should run for more than a day.
+DEFAULT_LIMITS = {"max_mem_mb": 12288, "max_job_hours": 24.0, "max_jobs": 10000, "max_runs": 100000}
+
+
+def limits_of(cfg: dict) -> dict:
+    """The configuration's limits, defaults filled in."""
+    return {**DEFAULT_LIMITS, **(cfg.get("limits") or {})}
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """Peak resident memory (MB) and wall time on one core (s) of one job, with what dominates."""
+
+    mem_mb: float
+    seconds: float
+    mem_what: str = ""
+    time_what: str = ""
+
+    @property
+    def mem_mb_int(self) -> int:
+        """For Snakemake's mem_mb (whole MB, rounded up)."""
+        return int(math.ceil(min(self.mem_mb, 1e15)))
+
+    @property
+    def runtime_min(self) -> int:
+        """For Snakemake's runtime (minutes): 1.5x the estimate, at least 5 minutes."""
+        return int(max(5, math.ceil(1.5 * min(self.seconds, 1e12) / 60.0)))
+
+
+# ----------------------------------------------------------------------------- solvers
+
+def _loglog(table: dict, x: float) -> float:
+    """Piecewise log-log interpolation in a {x: y} table; beyond the ends, y ~ x^2."""
+    xs = sorted(table)
+    if x <= xs[0]:
+        return table[xs[0]] * (x / xs[0]) ** 2 if x > 0 else 0.0
+    if x >= xs[-1]:
+        return table[xs[-1]] * (x / xs[-1]) ** 2
+    for a, b in zip(xs, xs[1:]):
+        if a <= x <= b:
+            t = math.log(x / a) / math.log(b / a)
+            return math.exp(math.log(table[a]) * (1 - t) + math.log(table[b]) * t)
+    raise AssertionError("unreachable")
+
+
+@dataclass(frozen=True)
+class SolverCost:
+    """Cost constants of one solver.  `dt(resolved, run)` is its time step (s); the work of one
+    run is steps x (step_ns_per_unit x units(resolved, run) + step_overhead_ns) plus events x
+    per-event time; `model_doubles_per_N2` the N x N arrays it keeps (model and tables)."""
+
+    name: str
+    dt: callable
+    units: callable                      # oscillators (modal) or cells (wave) stepped per step
+    step_ns_per_unit: float
+    step_overhead_ns: float
+    event_us: dict = field(default_factory=dict)   # {N: us per event, measured upper bound}
+    model_doubles_per_N2: float = 8.0
+    run_overhead_s: float = 0.01
+    eigen_s_per_N2: float = 1.5e-6
+    eigen_doubles_per_N2: float = 6.0
+
+    def event_s(self, N: int) -> float:
+        return _loglog(self.event_us, N) * 1e-6 if self.event_us else 0.0
+
+
+def _modal_dt(resolved: dict, run: dict) -> float:
+    r = resolved["radii"]
+    return (r["b2"] - r["a1"]) / resolved["material"]["wave_speed"] / run["n"]
+
+
+def _wave_dt(resolved: dict, run: dict) -> float:
+    return resolved["h_m"] / resolved["material"]["wave_speed"]
+
+
+def _wave_cells(resolved: dict, run: dict) -> float:
+    r = resolved["radii"]
+    return (r["b2"] - r["a1"]) / resolved["h_m"]
+
+
+SOLVERS = {
+    "modal": SolverCost(
+        "modal", _modal_dt, lambda res, run: 2 * run["N"], step_ns_per_unit=0.42, step_overhead_ns=100.0,
+        event_us={50: 10, 100: 30, 200: 80, 300: 160, 500: 350, 700: 600, 1000: 10000, 1400: 12000,
+                  2000: 25000}),
+    # the lead's finite-difference solver ("wave", ~1 ns per cell-step, cells = (b2 - a1)/h,
+    # dt = h/C); its resolution key (here `h_m`) is provisional until that solver lands
+    "wave": SolverCost("wave", _wave_dt, _wave_cells, step_ns_per_unit=1.0, step_overhead_ns=100.0,
+                       event_us={}, model_doubles_per_N2=0.0, eigen_s_per_N2=0.0, eigen_doubles_per_N2=0.0),
+}
+
+
+def solver_cost(resolved: dict) -> SolverCost:
+    name = solver_of(resolved)
+    if name not in SOLVERS:
+        raise ConfigError(f"config: solver {name!r} has no cost model; known: {sorted(SOLVERS)}")
+    return SOLVERS[name]
+
+
+# ----------------------------------------------------------------------------- one run
+
+@dataclass(frozen=True)
+class RunCost:
+    steps: float
+    events: float          # bound: the chatter cap
+    samples: float         # stored series samples
+    quantities: int
+    seconds: float
+    step_seconds: float
+    event_seconds: float
+
+    @property
+    def series_bytes(self) -> float:
+        """The stored series (t plus the quantities)."""
+        return self.samples * (self.quantities + 1) * DOUBLE if self.quantities else 0.0
+
+    @property
+    def events_bytes(self) -> float:
+        return self.events * EVENT_COLUMNS * DOUBLE
+
+
+def event_cap(resolved: dict) -> int:
+    """The chatter cap of a run: the solver stops beyond this many events (modal.simulate)."""
+    return int(resolved["max_events_per_ms"] * (math.ceil(resolved["t_end_ms"]) + 1) + 2)
+
+
+def run_cost(resolved: dict, run: dict) -> RunCost:
+    sc = solver_cost(resolved)
+    dt = sc.dt(resolved, run)
+    t_end = resolved["t_end_ms"] * 1e-3
+    steps = t_end / dt
+    ser = resolved.get("series")
+    if ser:
+        i0 = math.ceil(ser["t0_ms"] * 1e-3 / dt - 1e-9)
+        i1 = min(steps, math.floor(min(ser["t1_ms"], resolved["t_end_ms"]) * 1e-3 / dt + 1e-9))
+        samples, q = max(0.0, (i1 - i0) // ser["every"] + 1), len(ser["quantities"])
+    else:
+        samples, q = 0.0, 0
+    events = float(event_cap(resolved)) if sc.event_us else 0.0
+    units = sc.units(resolved, run)
+    sample_ns = sc.step_ns_per_unit * units * q / (ser["every"] if ser else 1)
+    step_s = steps * (sc.step_ns_per_unit * units + sc.step_overhead_ns + sample_ns) * 1e-9
+    event_s = events * sc.event_s(run["N"])
+    return RunCost(steps, events, samples, q, sc.run_overhead_s + step_s + event_s, step_s, event_s)
+
+
+# ----------------------------------------------------------------------------- jobs
+
+def eigen_cost(N: int, resolved: dict | None = None) -> Estimate:
+    sc = solver_cost(resolved) if resolved else SOLVERS["modal"]
+    mem = BASE_MB + sc.eigen_doubles_per_N2 * N * N * DOUBLE / MB
+    return Estimate(mem, 0.5 + sc.eigen_s_per_N2 * N * N,
+                    f"eigen-tables with N = {N} ({sc.eigen_doubles_per_N2:g} N^2 doubles)",
+                    f"eigen-tables with N = {N}")
+
+
+def chunk_cost(resolved: dict, chunk: dict) -> Estimate:
+    """One simulate job: the model, every run's kept events and series (the file is written at the
+    end), the largest run's working arrays and the copies made while writing."""
+    sc = solver_cost(resolved)
+    N = int(chunk["N"])
+    costs = [run_cost(resolved, r) for r in chunk["runs"]]
+    model = sc.model_doubles_per_N2 * N * N * DOUBLE
+    kept = sum(c.events_bytes + c.series_bytes for c in costs)
+    peak_run = max((c.events_bytes + c.series_bytes for c in costs), default=0.0)
+    write = max((c.series_bytes for c in costs), default=0.0)
+    mem = BASE_MB + (model + kept + peak_run + write) / MB
+    parts = {"the N x N model": model, "stored series": sum(c.series_bytes for c in costs) * 2,
+             "event tables (chatter cap)": sum(c.events_bytes for c in costs) * 2}
+    mem_what = max(parts, key=parts.get)
+    secs = sum(c.seconds for c in costs) + eigen_cost(N, resolved).seconds * 0.05
+    ev, st = sum(c.event_seconds for c in costs), sum(c.step_seconds for c in costs)
+    time_what = (f"{len(costs)} runs, up to {costs[0].events:.3g} events each at N = {N}" if ev >= st
+                 else f"{len(costs)} runs of {costs[0].steps:.3g} steps at N = {N}")
+    return Estimate(mem, secs, f"{mem_what} of {len(costs)} runs", time_what)
+
+
+def sweep_reader_cost(resolved: dict, runs_per_job: int, rule: str, analysis: dict | None = None) -> Estimate:
+    """A job reading every run of a sweep: counts (events only), spectra, dimension or figure."""
+    runs = [r for c in sweep_chunks(resolved, runs_per_job) for r in c["runs"]]
+    costs = [run_cost(resolved, r) for r in runs]
+    events = sum(c.events_bytes for c in costs)
+    series = sum(c.series_bytes for c in costs)
+    samples = sum(c.samples * c.quantities for c in costs)
+    n_events = sum(c.events for c in costs)
+    base = FIGURE_BASE_MB if rule == "figure" else BASE_MB
+    if rule == "counts":
+        mem, secs = base + 2 * events / MB, 2.0 + 2e-6 * n_events
+    elif rule == "spectra":
+        mem, secs = base + (events + 4 * series) / MB, 2.0 + 2e-7 * samples
+    elif rule == "dimension":
+        pts = int((analysis or {}).get("dimension_points", 300000))
+        dim = int((analysis or {}).get("embedding_dim", 3))
+        mem = base + (events + 2 * series + 40 * pts * dim * DOUBLE) / MB
+        secs = 2.0 + len(runs) * (3.0 + 2e-5 * pts) + 1e-8 * samples
+    else:  # figure
+        mem, secs = base + (events + 3 * series) / MB, 10.0 + 5e-7 * samples + 2e-6 * n_events
+    what = f"{len(runs)} runs" + (f" with {samples:.3g} series samples" if series else "")
+    return Estimate(mem, secs, what, what)
+
+
+REPORT_COST = Estimate(2000.0, 120.0, "the report", "the report")
+
+
+# ----------------------------------------------------------------------------- the whole plan
+
+def _sweep_key(fig, i, sw, name):
+    return key(("figures", fig, "sweeps", i, name)) if name in sw else None
+
+
+def _n_key(cfg, fig, i, sw):
+    return (_sweep_key(fig, i, sw, "N") or "numerics.N"), sw.get("N", cfg["numerics"]["N"])
+
+
+def _reject(where, value, job, est_text, limit_name, limit, hint):
+    raise ConfigError(f"config: '{where}' = {value!r}: {job} needs {est_text}, more than "
+                      f"limits.{limit_name} = {limit:g}; {hint}")
+
+
+def _fmt_mb(mb):
+    return f"~{mb / 1024:.3g} GiB" if mb >= 1024 else f"~{mb:.0f} MB"
+
+
+def _fmt_s(s):
+    return f"~{s / 3600:.3g} h" if s >= 3600 else f"~{s:.3g} s"
+
+
+def check_costs(cfg: dict) -> None:
+    """Raise ConfigError for the first job of the plan beyond the configured limits."""
+    lim = limits_of(cfg)
+    max_mb, max_s = float(lim["max_mem_mb"]), float(lim["max_job_hours"]) * 3600.0
+    rpj = cfg["numerics"]["runs_per_job"]
+    needs = figure_needs()
+
+    # 1) counts first, from the raw entries: nothing is expanded before it is known to be small
+    total_runs, total_jobs = 0, 0
+    for fig in sorted(cfg["figures"]):
+        for i, sw in enumerate(cfg["figures"][fig]["sweeps"]):
+            runs, jobs = sweep_size(cfg, sw)
+            where = key(("figures", fig, "sweeps", i, "delta_e"))
+            if runs > lim["max_runs"]:
+                raise ConfigError(f"config: '{where}' = {n_delta_e(sw['delta_e'])} clearances: this sweep has "
+                                  f"{runs} runs, more than limits.max_runs = {lim['max_runs']}")
+            total_runs, total_jobs = total_runs + runs, total_jobs + jobs
+    if total_runs > lim["max_runs"]:
+        raise ConfigError(f"config: 'figures' = {len(cfg['figures'])} figures: {total_runs} runs in all, more than "
+                          f"limits.max_runs = {lim['max_runs']}")
+    if total_jobs > lim["max_jobs"]:
+        raise ConfigError(f"config: 'numerics.runs_per_job' = {rpj}: the figures need {total_jobs} simulate jobs, "
+                          f"more than limits.max_jobs = {lim['max_jobs']}; raise runs_per_job or use fewer runs")
+
+    # 2) every job
+    seen_eigen, seen_sweeps = set(), set()
+    for fig in sorted(cfg["figures"]):
+        entry_sweeps = cfg["figures"][fig]["sweeps"]
+        fig_mem, fig_s, fig_what = FIGURE_BASE_MB, 10.0, []
+        for i, res, sid in figure_sweeps(cfg, fig):
+            sw = entry_sweeps[i]
+            nkey, nval = _n_key(cfg, fig, i, sw)
+            for N in res["N"]:
+                if (res["geometry"], N) in seen_eigen:
+                    continue
+                seen_eigen.add((res["geometry"], N))
+                est = eigen_cost(N, res)
+                job = f"the eigen-table job {eigen_path(res['geometry'], 'total', N)}"
+                if est.mem_mb > max_mb:
+                    _reject(nkey, nval, job, f"{_fmt_mb(est.mem_mb)} ({est.mem_what})", "max_mem_mb",
+                            lim["max_mem_mb"], "use fewer modes")
+                if est.seconds > max_s:
+                    _reject(nkey, nval, job, f"{_fmt_s(est.seconds)}", "max_job_hours", lim["max_job_hours"],
+                            "use fewer modes")
+            for ch in sweep_chunks(res, rpj) if sid not in seen_sweeps else []:
+                est = chunk_cost(res, ch)
+                job = f"the simulate job {sim_path(sid, ch['N'], ch['index'])} ({len(ch['runs'])} runs)"
+                if est.mem_mb > max_mb:
+                    where, value = _mem_key(cfg, fig, i, sw, est, nkey, nval)
+                    _reject(where, value, job, f"{_fmt_mb(est.mem_mb)} ({est.mem_what})", "max_mem_mb",
+                            lim["max_mem_mb"], _MEM_HINT)
+                if est.seconds > max_s:
+                    where = _sweep_key(fig, i, sw, "t_end_ms")
+                    _reject(where, sw["t_end_ms"], job, f"{_fmt_s(est.seconds)} ({est.time_what})",
+                            "max_job_hours", lim["max_job_hours"], _TIME_HINT)
+            if sid not in seen_sweeps:
+                seen_sweeps.add(sid)
+                for rule in {"counts", "spectra", "dimension"} & set(needs[fig]):
+                    est = sweep_reader_cost(res, rpj, rule, cfg["analysis"])
+                    _check_reader(est, max_mb, max_s, lim, fig, i, sw, f"the {rule} job of sweep {sid}")
+            if "series" in needs[fig]:
+                est = sweep_reader_cost(res, rpj, "figure", cfg["analysis"])
+                fig_mem += est.mem_mb - FIGURE_BASE_MB
+                fig_s += est.seconds - 10.0
+                fig_what.append((fig, i, sw))
+        if fig_what and (fig_mem > max_mb or fig_s > max_s):
+            f, i, sw = fig_what[0]
+            _check_reader(Estimate(fig_mem, fig_s, "its sweeps' series"), max_mb, max_s, lim, f, i, sw,
+                          f"the figure job {figure_path(fig)}")
+
+
+_MEM_HINT = ("shorten the run, store the series less often (series.every) or over a shorter window, "
+             "lower max_events_per_ms or runs_per_job, or raise limits.max_mem_mb")
+_TIME_HINT = "shorten the run, lower max_events_per_ms, N or runs_per_job, or raise limits.max_job_hours"
+
+
+def _mem_key(cfg, fig, i, sw, est, nkey, nval):
+    if est.mem_what.startswith("stored series") and "series" in sw:
+        return key(("figures", fig, "sweeps", i, "series")), sw["series"]
+    if est.mem_what.startswith("the N x N"):
+        return nkey, nval
+    return key(("figures", fig, "sweeps", i, "t_end_ms")), sw["t_end_ms"]
+
+
+def _check_reader(est, max_mb, max_s, lim, fig, i, sw, job):
+    where = key(("figures", fig, "sweeps", i, "series" if "series" in sw else "t_end_ms"))
+    value = sw.get("series", sw["t_end_ms"])
+    if est.mem_mb > max_mb:
+        _reject(where, value, job, f"{_fmt_mb(est.mem_mb)} ({est.mem_what})", "max_mem_mb", lim["max_mem_mb"],
+                "store the series less often (series.every), shorten the runs or split the sweep")
+    if est.seconds > max_s:
+        _reject(where, value, job, f"{_fmt_s(est.seconds)} ({est.time_what})", "max_job_hours",
+                lim["max_job_hours"], "store the series less often, shorten the runs or split the sweep")
+
+
+def check_sweep(resolved: dict, limits: dict, label=lambda name: name) -> None:
+    """Check one resolved sweep run as one job (the command line); `label(param)` names a
+    parameter in the message (e.g. 'N' -> '--N')."""
+    lim = {**DEFAULT_LIMITS, **limits}
+    max_mb, max_s = float(lim["max_mem_mb"]), float(lim["max_job_hours"]) * 3600.0
+    N = max(resolved["N"])
+    est = eigen_cost(N, resolved)
+    if est.mem_mb > max_mb or est.seconds > max_s:
+        raise ConfigError(f"{label('N')} = {N}: the eigen-tables need {_fmt_mb(est.mem_mb)} and {_fmt_s(est.seconds)}, "
+                          f"more than the limits ({label('max_mem_mb')} = {lim['max_mem_mb']:g}, "
+                          f"{label('max_job_hours')} = {lim['max_job_hours']:g}); use fewer modes")
+    for ch in sweep_chunks(resolved, 10**9):
+        est = chunk_cost(resolved, ch)
+        if est.mem_mb > max_mb:
+            raise ConfigError(f"{label('t_end_ms')} = {resolved['t_end_ms']:g}: the run needs {_fmt_mb(est.mem_mb)} "
+                              f"({est.mem_what}), more than {label('max_mem_mb')} = {lim['max_mem_mb']:g}; shorten it, "
+                              f"store fewer samples ({label('every')}) or lower {label('max_events_per_ms')}")
+        if est.seconds > max_s:
+            raise ConfigError(f"{label('t_end_ms')} = {resolved['t_end_ms']:g}: the run may take {_fmt_s(est.seconds)} "
+                              f"({est.time_what}), more than {label('max_job_hours')} = {lim['max_job_hours']:g}; "
+                              f"shorten it or lower {label('N')} or {label('max_events_per_ms')}")
+
+
+# ----------------------------------------------------------------------------- for the workflow's rules
+
+def job_costs(cfg: dict) -> "JobCosts":
+    return JobCosts(cfg)
+
+
+class JobCosts:
+    """Estimates of every job of a validated configuration, cached, for the rules' resources."""
+
+    def __init__(self, cfg: dict):
+        self.cfg = cfg
+        self.rpj = cfg["numerics"]["runs_per_job"]
+        self._cache = {}
+
+    def _memo(self, k, f):
+        if k not in self._cache:
+            self._cache[k] = f()
+        return self._cache[k]
+
+    def eigen(self, N: int) -> Estimate:
+        return self._memo(("eigen", int(N)), lambda: eigen_cost(int(N)))
+
+    def chunk(self, resolved: dict, chunk: dict, sid: str) -> Estimate:
+        return self._memo(("chunk", sid, chunk["N"], chunk["index"]), lambda: chunk_cost(resolved, chunk))
+
+    def reader(self, resolved: dict, sid: str, rule: str) -> Estimate:
+        return self._memo((rule, sid), lambda: sweep_reader_cost(resolved, self.rpj, rule, self.cfg["analysis"]))
+
+    def figure(self, fig: str) -> Estimate:
+        def f():
+            mem, secs = FIGURE_BASE_MB, 10.0
+            if "series" in figure_needs().get(fig, ()):
+                for _, res, sid in figure_sweeps(self.cfg, fig):
+                    e = self.reader(res, sid, "figure")
+                    mem, secs = mem + e.mem_mb - FIGURE_BASE_MB, secs + e.seconds - 10.0
+            return Estimate(mem, secs, "figure", "figure")
+        return self._memo(("figure", fig), f)

@@ -217,5 +217,17 @@ def check_tree_for_report():
             f"--configfile/--config first, or ask for the report of the configuration that made it")
 
 
+def figure_report_labels(fig):
+    """Labels of a figure in the HTML report: its name and the configuration it was made from
+    (read from the PNG), marked when that is not the current one."""
+    from cylimpact.io.provenance import read_png_provenance
+
+    rec = read_png_provenance(layout.figure_path(fig)) if os.path.exists(layout.figure_path(fig)) else {}
+    made = ", ".join(rec.get("config_files", [])) or "unrecorded"
+    if rec.get("figure_hash") != figure_hash(config, fig):
+        made += " (NOT the current configuration)"
+    return {"figure": fig, "made from": made}
+
+
 if _report_requested():
     check_tree_for_report()

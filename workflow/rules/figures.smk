@@ -9,7 +9,7 @@ rule figure:
         # figures.style imports the figure's module by name: name it here too
         code=lambda wc: code_inputs("workflow/scripts/figure.py", f"cylimpact.figures.{wc.fig}"),
     output:
-        png=report("results/figures/{fig}.png", category="Figures", labels={"figure": "{fig}"}),
+        png=report("results/figures/{fig}.png", category="Figures", labels=lambda wc: figure_report_labels(wc.fig)),
         pdf="results/figures/{fig}.pdf",
     params:
         entry=lambda wc: config["figures"][wc.fig],

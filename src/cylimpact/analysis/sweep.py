@@ -63,7 +63,7 @@ def counts_and_clusters(runs: list, gap_fraction: float, t_ref: float):
         dur = ts - ti
         rows.append({"run": k, **_run_id(run), "N_i": res.n_impacts, "N_c": res.n_clusters,
                      "n_events": int(ev["time"].size), "status": run.status,
-                     "t_stop_s": t_stop, "wall_s": float(run.wall_s), **energy_audit(run),
+                     "t_stop_s": t_stop, **energy_audit(run),
                      "short_contacts_below_1us": int(np.sum(dur < 1e-6)),
                      "forced_events": int(np.sum(ev["forced"]))})
         tab = res.table.copy()

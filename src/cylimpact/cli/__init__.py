@@ -10,11 +10,12 @@ from __future__ import annotations
 import argparse
 import importlib
 import pkgutil
+import sys
 
 from cylimpact import __version__
 
 # Commands in help order; any further module of this package is added after.
-KNOWN_COMMANDS = ("eigen", "simulate")
+KNOWN_COMMANDS = ("eigen", "simulate", "find")
 
 
 def _command_names() -> list[str]:
@@ -37,7 +38,28 @@ def build_parser() -> tuple[argparse.ArgumentParser, dict]:
     return parser, commands
 
 
+def _user_errors() -> tuple:
+    """Exceptions that mean a bad input, a bad file or an unwritable place: one line, status 2."""
+    from cylimpact.cli._files import CliError
+    from cylimpact.config import ConfigError
+    from cylimpact.io.eigen import EigenTableError
+    from cylimpact.io.index import RunIndexError
+    from cylimpact.io.runs import SimulationFileError
+
+    return (CliError, ConfigError, EigenTableError, SimulationFileError, RunIndexError, OSError)
+
+
 def main(argv: list[str] | None = None) -> int:
+    """Run one command; a user error is printed as one line (never a traceback), exit status 2."""
+    from cylimpact.cli._files import one_line
+
     parser, commands = build_parser()
     args = parser.parse_args(argv)
-    return int(commands[args.command].run(args) or 0)
+    try:
+        return int(commands[args.command].run(args) or 0)
+    except KeyboardInterrupt:
+        print(f"cylimpact {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except _user_errors() as exc:
+        print(f"cylimpact {args.command}: error: {one_line(exc)}", file=sys.stderr)
+        return 2

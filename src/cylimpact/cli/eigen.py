@@ -11,6 +11,7 @@ import math
 import time
 from pathlib import Path
 
+from cylimpact.config.cost import DEFAULT_LIMITS
 from cylimpact.model.material import CYLINDERS, Geometry, Material
 
 _DEFAULT = Material()
@@ -58,6 +59,9 @@ def add_parser(subparsers):
     p.add_argument("--mu", type=_positive_float("mu", "Pa"), default=_DEFAULT.mu, help="shear modulus mu (Pa; default %(default)g)")
     p.add_argument("--wave-speed", type=_positive_float("wave-speed", "m/s"), default=_DEFAULT.wave_speed,
                    help="longitudinal wave speed C (m/s; default %(default)g)")
+    p.add_argument("--force", action="store_true", help="overwrite files in OUT_DIR that are not cylimpact eigen-tables")
+    p.add_argument("--max-mem-mb", type=_positive_float("max-mem-mb", "MB"), default=DEFAULT_LIMITS["max_mem_mb"],
+                   help="refuse N whose estimated memory exceeds this (MB; default %(default)s)")
     p.set_defaults(_parser=p)
     return p
 
@@ -72,6 +76,16 @@ def run(args) -> int:
         if parser is None:
             raise ValueError(msg)
         parser.error(msg)  # exits with status 2
+    from cylimpact.cli._files import CliError, check_output_folder
+    from cylimpact.config.cost import eigen_cost
+
+    est = eigen_cost(args.N)
+    if est.mem_mb > args.max_mem_mb:
+        raise CliError(f"--N = {args.N}: the eigen-tables need ~{est.mem_mb:.3g} MB, more than --max-mem-mb = "
+                       f"{args.max_mem_mb:g}; use fewer modes")
+    names = [p.name for p in table_paths(args.out_dir, args.N).values()]
+    check_output_folder(args.out_dir, names, "--out-dir", args.force, ("cylimpact_version", "cylinder"),
+                        "cylimpact eigen-table")
     geo = Geometry(args.a1, args.b1, args.b2)
     mat = Material(lam=args.lam, mu=args.mu, wave_speed=args.wave_speed)
     t0 = time.perf_counter()

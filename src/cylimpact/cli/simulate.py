@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 import tempfile
 from pathlib import Path
 
+from cylimpact.config.cost import DEFAULT_LIMITS
 from cylimpact.model.material import Material
 
 _QUANTITIES = ("Ue1", "Ue2", "P2e", "V1", "V2", "contact")
@@ -49,16 +49,24 @@ def add_parser(subparsers):
     p.add_argument("--max-events-per-ms", type=_number("max-events-per-ms", "1/ms", 1, integer=True), default=400,
                    help="chatter guard (default %(default)s)")
     p.add_argument("--out", type=Path, required=True, help="output HDF5 file")
+    p.add_argument("--force", action="store_true", help="overwrite OUT even if it is not a cylimpact simulation file")
+    p.add_argument("--max-mem-mb", type=_number("max-mem-mb", "MB", 0, True), default=DEFAULT_LIMITS["max_mem_mb"],
+                   help="refuse a run whose estimated memory exceeds this (MB; default %(default)s)")
+    p.add_argument("--max-hours", type=_number("max-hours", "h", 0, True), default=DEFAULT_LIMITS["max_job_hours"],
+                   help="refuse a run whose estimated wall time exceeds this (h; default %(default)s)")
+    p.add_argument("--watchdog-s", type=_number("watchdog-s", "s", 0, True), default=None,
+                   help="stop the run after this many seconds (default: 10x its cost estimate + 120 s)")
     p.set_defaults(_parser=p)
     return p
 
 
+_FLAGS = {"N": "--N", "n": "--n", "t_end_ms": "--t-end-ms", "every": "--every", "max_events_per_ms": "--max-events-per-ms",
+          "max_mem_mb": "--max-mem-mb", "max_job_hours": "--max-hours", "alpha": "--alpha"}
+
+
 def run(args) -> int:
-    from cylimpact.model.eigen_table import build_eigen_set
-    from cylimpact.model.material import Geometry
-    from cylimpact.pipeline.simulate import simulate_chunk
-    from cylimpact.cli.eigen import table_paths
-    from cylimpact.io.eigen import write_table
+    from cylimpact.cli._files import CliError, check_output_file
+    from cylimpact.config import ConfigError, check_load, check_sweep
 
     if not args.a1 < args.b1 < args.b2:
         args._parser.error(f"radii must satisfy a1 < b1 < b2, got {args.a1}, {args.b1}, {args.b2} (m)")
@@ -71,11 +79,28 @@ def run(args) -> int:
             "series": ({"quantities": list(args.series), "t0_ms": 0.0, "t1_ms": args.t_end_ms,
                         "every": args.every} if args.series else None)}
     chunk = {"N": args.N, "index": 0, "runs": [{"N": args.N, "n": args.n, "delta_e": args.delta_e}]}
+    # everything is checked before anything is computed or written
+    try:
+        dt = (args.b2 - args.a1) / mat.wave_speed / args.n
+        check_load(args.alpha, args.t_end_ms, dt, "--alpha", "--t-end-ms", prefix="")
+        check_sweep(spec, {"max_mem_mb": args.max_mem_mb, "max_job_hours": args.max_hours},
+                    label=lambda name: _FLAGS.get(name, name))
+    except ConfigError as exc:
+        raise CliError(str(exc)) from None
+    out = check_output_file(args.out, "--out", args.force, ("cylimpact_version", "sweep_spec"),
+                            "cylimpact simulation file")
+
+    from cylimpact.cli.eigen import table_paths
+    from cylimpact.io.eigen import write_table
+    from cylimpact.model.eigen_table import build_eigen_set
+    from cylimpact.model.material import Geometry
+    from cylimpact.pipeline.simulate import simulate_chunk
+
     es = build_eigen_set(Geometry(args.a1, args.b1, args.b2), args.N, mat)
     with tempfile.TemporaryDirectory() as tmp:
         paths = table_paths(tmp, args.N)
         for name, path in paths.items():
             write_table(es, name, path)
-        (res,) = simulate_chunk(spec, chunk, paths, args.out, log=sys.stderr)
-    print(f"wrote {args.out}: {len(res.events['time'])} events, status {res.status}, {res.wall_s:.3f} s")
+        (res,) = simulate_chunk(spec, chunk, paths, out, log=None, watchdog_s=args.watchdog_s)
+    print(f"wrote {out}: {len(res.events['time'])} events, status {res.status}, {res.wall_s:.3f} s")
     return 0

@@ -43,18 +43,20 @@ def _check_geometries(cfg):
             raise ConfigError(f"config: 'geometries.{name}': b1 = {g['b1']} must be < b2 = {g['b2']} (m)")
 
 
-def check_load(alpha: float, t_end_ms: float, dt_s: float, where_alpha: str, where_t: str) -> None:
-    """Raise ConfigError if p0 exp(alpha t) over [0, t_end] is beyond what the solver resolves."""
+def check_load(alpha: float, t_end_ms: float, dt_s: float, where_alpha: str, where_t: str,
+               prefix: str = "config: ") -> None:
+    """Raise ConfigError if p0 exp(alpha t) over [0, t_end] is beyond what the solver resolves
+    (where_alpha, where_t: how the message names the two parameters)."""
     growth_exp = alpha * t_end_ms * 1e-3
     if growth_exp > math.log(MAX_LOAD_GROWTH):
         g = f"{math.exp(growth_exp):.3g}" if growth_exp < 700 else f"exp({growth_exp:.3g})"
         raise ConfigError(
-            f"config: '{where_alpha}' = {alpha!r} is not allowed with {where_t} = {t_end_ms!r}: the load "
+            f"{prefix}{where_alpha} = {alpha!r} is not allowed with {where_t} = {t_end_ms!r}: the load "
             f"p0 exp(alpha t) would grow by {g}; allowed: alpha * t_end <= ln({MAX_LOAD_GROWTH:g}) = "
             f"{math.log(MAX_LOAD_GROWTH):.3g}, i.e. alpha <= {math.log(MAX_LOAD_GROWTH) / (t_end_ms * 1e-3):.4g} 1/s")
     if abs(alpha) * dt_s > MAX_ALPHA_DT:
         raise ConfigError(
-            f"config: '{where_alpha}' = {alpha!r} is not allowed: the load's time scale 1/|alpha| = "
+            f"{prefix}{where_alpha} = {alpha!r} is not allowed: the load's time scale 1/|alpha| = "
             f"{1 / abs(alpha):.3g} s is shorter than the time step dt = {dt_s:.3g} s; allowed: |alpha| <= "
             f"{MAX_ALPHA_DT / dt_s:.4g} 1/s at this step")
 
@@ -88,7 +90,7 @@ def _check_sweeps(cfg):
             ns = sw.get("n", num["n"])
             n_max = max(ns) if isinstance(ns, list) else ns
             dt = (g["b2"] - g["a1"]) / cfg["material"]["wave_speed"] / n_max
-            check_load(alpha, sw["t_end_ms"], dt, f"{where}.alpha" if "alpha" in sw else "load.alpha",
+            check_load(alpha, sw["t_end_ms"], dt, f"'{where}.alpha'" if "alpha" in sw else "'load.alpha'",
                        f"'{where}.t_end_ms'")
 
 

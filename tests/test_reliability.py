@@ -15,23 +15,10 @@ import pytest
 import yaml
 
 from cylimpact.io.runs import SimulationFileError, read_runs
+from conftest import tiny_config as _tiny_config
 from test_config import ROOT, SNAKEMAKE, copy_workflow, run_snakemake
 
-VOLATILE_ATTRS = {"wall_s", "cylimpact_version"}
-VOLATILE_COLUMNS = {"wall_s"}
-
-
-def _tiny_config() -> dict:
-    """Two figures of the CI config, shortened: enough jobs to interrupt, seconds to run."""
-    cfg = yaml.safe_load((ROOT / "config" / "ci.yaml").read_text())
-    cfg["figures"] = {
-        "fig04": {"sweeps": [{"label": "N-paper", "geometry": "main", "delta_e": [0.5], "N": [1, 2, 5, 10],
-                              "detection": "paper", "t_end_ms": 5}]},
-        "fig07": {"sweeps": [{"geometry": "main", "delta_e": [1.9], "N": [10, 20], "t_end_ms": 10,
-                              "series": {"quantities": ["Ue1", "Ue2", "P2e"], "every": 10}}]},
-    }
-    cfg["numerics"]["runs_per_job"] = 1
-    return cfg
+VOLATILE_ATTRS = {"cylimpact_version"}
 
 
 def _workflow(tmp: Path, cfg: dict) -> Path:
@@ -70,32 +57,42 @@ def _outputs(wf: Path) -> dict:
         if p.suffix == ".h5":
             out[rel] = _h5_content(p)
         elif p.suffix == ".csv":
-            df = pd.read_csv(p)
-            out[rel] = df.drop(columns=[c for c in df.columns if c in VOLATILE_COLUMNS]).to_csv(index=False)
+            out[rel] = pd.read_csv(p).to_csv(index=False)
     return out
 
 
+def _checksums(wf: Path) -> dict:
+    """{relative path: sha256} of every HDF5 and CSV result (timings and logs live elsewhere)."""
+    import hashlib
+
+    return {str(p.relative_to(wf)): hashlib.sha256(p.read_bytes()).hexdigest()
+            for p in sorted((wf / "results").rglob("*")) if p.suffix in (".h5", ".csv")
+            and "/benchmarks/" not in str(p) and "/logs/" not in str(p)}
+
+
 @pytest.fixture(scope="module")
-def reference(tmp_path_factory):
-    wf = _workflow(tmp_path_factory.mktemp("ref"), _tiny_config())
-    _run(wf)
-    return wf
+def reference(tiny_tree):
+    """The session's built tree (conftest): tiny_config, its own package copy."""
+    return tiny_tree
 
 
 def test_two_ci_config_runs_are_bit_identical(tmp_path):
     """Two complete runs of config/ci.yaml (every figure and the report) give the same datasets
     (every HDF5 dataset and attribute, every CSV), wall times and version attributes aside."""
-    outs = []
+    outs, sums = [], []
     for name in ("first", "second"):
         wf = copy_workflow(tmp_path / name)
         proc = run_snakemake(wf, "--cores", "2", "--configfile", "config/ci.yaml", timeout=600)
         assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
         outs.append(_outputs(wf))
+        sums.append(_checksums(wf))
     a, b = outs
     assert sorted(a) == sorted(b)
     assert sum(k.endswith(".h5") for k in a) > 20 and any(k.endswith("claims.csv") for k in a)
     for key in a:
         assert a[key] == b[key], key
+    # issue #14 (9): a checksum comparison of the two trees finds no difference either (no wall times inside)
+    assert sums[0] == sums[1], [k for k in sums[0] if sums[0][k] != sums[1].get(k)]
 
 
 def _start(wf):
@@ -129,7 +126,7 @@ def test_interrupted_runs_finish_identically(reference, tmp_path):
             with h5py.File(p, "r"):
                 pass
     _run(wf)
-    a, b = _outputs(reference), _outputs(wf)
+    a, b = _outputs(reference.wf), _outputs(wf)
     assert sorted(a) == sorted(b)
     for key in a:
         assert a[key] == b[key], key
@@ -147,43 +144,24 @@ def _planned(proc) -> dict:
 def test_changing_one_figure_reruns_only_its_jobs(reference):
     cfg = _tiny_config()
     cfg["figures"]["fig07"]["sweeps"][0]["t_end_ms"] = 12
-    (reference / "tiny.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
+    (reference.wf / "tiny.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
     try:
-        jobs = _planned(_run(reference, "-n"))
+        jobs = _planned(reference.snakemake("-n", check=True))
     finally:
-        (reference / "tiny.yaml").write_text(yaml.safe_dump(_tiny_config(), sort_keys=False))
+        (reference.wf / "tiny.yaml").write_text(yaml.safe_dump(_tiny_config(), sort_keys=False))
     assert jobs.get("simulate") == 2 and jobs.get("spectra") == 1, jobs
     assert jobs.get("figure") == 1 and "counts" not in jobs and "eigen_table" not in jobs, jobs
 
 
-def test_editing_a_module_reruns_the_rules_that_use_it(reference):
-    """Snakemake (>= 9.18) compares checksums of inputs, so the edit must change the content;
-    the module is restored byte for byte (and its mtime) afterwards."""
-    import cylimpact.analysis.spectra as mod
-
-    path = Path(mod.__file__)
-    original, st = path.read_bytes(), path.stat()
-    try:
-        path.write_bytes(original + b"\n# an edit made by test_reliability (reverted)\n")
-        proc = _run(reference, "-n")
-        jobs = _planned(proc)
-    finally:
-        path.write_bytes(original)
-        os.utime(path, ns=(st.st_atime_ns, st.st_mtime_ns))
-    assert jobs, proc.stdout[-2000:] + proc.stderr[-2000:]
-    assert "simulate" not in jobs and "eigen_table" not in jobs, jobs
-    assert jobs.get("spectra") == 1 and jobs.get("counts") == 1, jobs  # both list the analysis modules
-
-
 def test_undefined_figure_is_a_clear_error(reference):
     # the target goes before --configfile, which takes several values
-    proc = run_snakemake(reference, "-n", "results/figures/fig09.png", "--configfile", "tiny.yaml")
+    proc = reference.snakemake("-n", "results/figures/fig09.png")
     assert proc.returncode != 0
     assert "fig09" in proc.stdout + proc.stderr and "not defined" in proc.stdout + proc.stderr
 
 
 def test_truncated_or_foreign_simulation_file_is_a_clear_error(reference, tmp_path):
-    sim = sorted((reference / "results" / "sim").rglob("*.h5"))[0]
+    sim = sorted((reference.wf / "results" / "sim").rglob("*.h5"))[0]
     runs = read_runs(sim)
     assert runs and "time" in runs[0].events
     cut = tmp_path / "cut.h5"

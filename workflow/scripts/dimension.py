@@ -3,7 +3,7 @@ from cylimpact.io.analysis import write_dimension_curves
 from cylimpact.io.runs import read_sweep
 from cylimpact.analysis.sweep import dimensions
 from cylimpact.io.atomic import write_csv
-from cylimpact.pipeline.simulate import set_threads
+from cylimpact.pipeline.threads import set_threads
 
 sm = snakemake  # noqa: F821
 set_threads(sm.threads)

@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import pkgutil
+import re
 import sys
 
 from cylimpact import __version__
@@ -23,13 +24,25 @@ def _command_names() -> list[str]:
     return list(KNOWN_COMMANDS) + [n for n in found if n not in KNOWN_COMMANDS]
 
 
+class Parser(argparse.ArgumentParser):
+    """argparse with one-line errors ('cylimpact simulate: error: ...'), and numbers such as
+    -1e9 read as values, not as options."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-inf$|^-nan$")
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> tuple[argparse.ArgumentParser, dict]:
     """The parser and {command name: module} of every available command."""
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="cylimpact",
         description="Two concentric hollow elastic cylinders with a clearance: eigen-tables, runs, results.")
     parser.add_argument("--version", action="version", version=f"cylimpact {__version__}")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True, parser_class=Parser)
     commands = {}
     for name in _command_names():
         mod = importlib.import_module(f"{__name__}.{name}")

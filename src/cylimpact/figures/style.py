@@ -13,6 +13,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from cylimpact.config.sweeps import sweep_chunks  # noqa: E402
 from cylimpact.io.analysis import read_dimension_curves, read_spectra  # noqa: E402
 from cylimpact.io.runs import read_sweep  # noqa: E402
 from cylimpact.io.atomic import atomic_path  # noqa: E402
@@ -52,11 +53,7 @@ class FigureContext:
 
     def runs(self, sid, series=True):
         """Runs of a sweep (params, events, series) from its simulation files."""
-        chunks = None
-        if self.runs_per_job is not None:
-            from cylimpact.config import sweep_chunks
-
-            chunks = sweep_chunks(self.sweeps[sid], self.runs_per_job)
+        chunks = None if self.runs_per_job is None else sweep_chunks(self.sweeps[sid], self.runs_per_job)
         return read_sweep(self._files(sid), self.sweeps[sid], series=series, chunks=chunks)
 
     def table(self, sid, name):

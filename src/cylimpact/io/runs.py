@@ -77,18 +77,20 @@ def check_run(path, key: str, run: Run) -> None:
         bad(f"event columns differ in length {lengths}")
     if not np.all(np.isfinite(t)):
         i = int(np.flatnonzero(~np.isfinite(t))[0])
-        bad(f"event time[{i}] = {t[i]!r} s is not finite")
+        bad(f"event time[{i}] = {float(t[i])!r} s is not finite")
     t_end = float(run.params.get("t_end_s", np.inf))
-    stop = max(float(run.t_stop), 0.0) if np.isfinite(run.t_stop) else t_end
-    if t.size and (t[0] < 0 or t[-1] > max(stop, t_end) * (1 + 1e-9) + 1e-12):
-        i = 0 if t[0] < 0 else t.size - 1
-        bad(f"event time[{i}] = {t[i]!r} s is outside the run (0 .. {max(stop, t_end):g} s)")
+    stop = float(run.t_stop) if np.isfinite(run.t_stop) else t_end
+    limit = max(stop, t_end) * (1 + 1e-9) + 1e-12
+    out = np.flatnonzero((t < 0) | (t > limit))
+    if out.size:
+        i = int(out[0])
+        bad(f"event time[{i}] = {float(t[i])!r} s is outside the run (0 .. {max(stop, t_end):g} s)")
     if t.size > 1 and not np.all(np.diff(t) >= 0):
         i = int(np.flatnonzero(np.diff(t) < 0)[0])
-        bad(f"event times are not ascending at events {i}, {i + 1} ({t[i]!r}, {t[i + 1]!r} s)")
+        bad(f"event times are not ascending at events {i}, {i + 1} ({float(t[i])!r}, {float(t[i + 1])!r} s)")
     if kind.size and not np.all(np.isin(kind, (1, 2))):
         i = int(np.flatnonzero(~np.isin(kind, (1, 2)))[0])
-        bad(f"event kind[{i}] = {kind[i]!r} is neither 1 (impact) nor 2 (separation)")
+        bad(f"event kind[{i}] = {int(kind[i])} is neither 1 (impact) nor 2 (separation)")
     ts = run.series.get("t") if run.series else None
     if ts is not None and ts.size and not (np.all(np.isfinite(ts)) and np.all(np.diff(ts) > 0)):
         bad("series time t is not finite and strictly increasing")

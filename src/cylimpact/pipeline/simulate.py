@@ -21,19 +21,10 @@ from cylimpact.io.eigen import read_eigen_set
 from cylimpact.config.cost import run_cost
 from cylimpact.io.runs import write_runs, write_timings
 from cylimpact.model.case import Case, SeriesSpec
+from cylimpact.pipeline.threads import set_threads  # noqa: F401  (re-exported)
 from cylimpact.model.material import Geometry, Material
 from cylimpact.solvers.base import ChatterWarning
 from cylimpact.solvers.modal import ModalNumerics, solve
-
-
-def set_threads(threads: int) -> None:
-    """Tie numba's thread count to the job's threads.
-
-    BLAS reads its thread count when numpy/scipy load, before this can run; the Snakefile sets
-    OPENBLAS_NUM_THREADS=1 for every job instead."""
-    import numba
-
-    numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
 
 
 def series_spec(spec: dict) -> SeriesSpec | None:

@@ -143,6 +143,23 @@ def test_2_huge_N_on_the_command_line_is_rejected_in_seconds(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
+def test_2_watchdog_stops_a_run_that_outlasts_its_budget(tmp_path):
+    """The last resort outside the kernel: a run still going after its budget is stopped (here a
+    ~10 s run with a 2 s budget), even inside compiled code."""
+    out = tmp_path / "long.h5"
+    proc, wall = cli("simulate", "--delta-e", 0.5, "--N", 200, "--t-end-ms", 3000, "--watchdog-s", 2, "--out", out,
+                     timeout=120)
+    assert proc.returncode == 1 and "Timeout" in proc.stderr, (proc.returncode, proc.stderr[-2000:])
+    assert wall < 30 and not out.exists()
+    from cylimpact.pipeline.simulate import watchdog_budget_s
+    from cylimpact.config.cost import run_cost
+    spec = load_config(ROOT / "config" / "config.yaml")
+    from cylimpact.config import all_sweeps
+    res = max(all_sweeps(spec).values(), key=lambda r: r["t_end_ms"])
+    run = {"N": res["N"][0], "n": res["n"][0], "delta_e": res["delta_e"][0]}
+    assert watchdog_budget_s(res, run) == 10 * run_cost(res, run).seconds + 120
+
+
 @pytest.fixture(scope="module")
 def tables(tmp_path_factory):
     d = tmp_path_factory.mktemp("eig")

@@ -1,0 +1,96 @@
+"""Issue #12, part 3: results a person can find -- results/index.csv maps every figure's run to its
+file and its group in the file; `python -m cylimpact find` searches it."""
+from __future__ import annotations
+
+import csv
+import json
+import re
+
+import h5py
+import pytest
+import yaml
+
+from conftest import tiny_config
+from cylimpact.config import load_config
+from cylimpact.config.index import COLUMNS, run_index
+
+
+def _find(tree, *args):
+    return tree.python("-m", "cylimpact", "find", *args)
+
+
+def test_index_lists_every_run_of_every_figure(tiny_tree):
+    path = tiny_tree.wf / "results" / "index.csv"
+    with open(path, newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert list(rows[0]) == list(COLUMNS)
+    cfg = load_config(tiny_tree.wf / "tiny.yaml")
+    assert len(rows) == len(run_index(cfg)) == sum(
+        len(sw["delta_e"]) * len(sw["N"] if isinstance(sw.get("N"), list) else [1])
+        for f in cfg["figures"].values() for sw in f["sweeps"])
+    for r in rows:   # the row's file holds the run the row describes
+        with h5py.File(tiny_tree.wf / r["file"]) as f:
+            g = f[r["run"]]
+            assert abs(g.attrs["delta_e"] - float(r["delta_e"])) < 1e-12
+            assert int(g.attrs["N"]) == int(r["N"]) and int(g.attrs["n"]) == int(r["n"])
+            assert json.loads(f.attrs["sweep_spec"])["geometry"] == r["geometry"]
+
+
+def test_find_by_figure_and_label_prints_the_file_and_the_run(tiny_tree):
+    proc = _find(tiny_tree, "--figure", "fig02", "--label", "c")
+    assert proc.returncode == 0, proc.stderr
+    (line,) = proc.stdout.strip().splitlines()
+    m = re.match(r"(results/sim/[0-9a-f]{12}/N10_c0\.h5) (/runs/0000)\s+fig02 label c delta_e=0.5 N=10", line)
+    assert m, line
+    with h5py.File(tiny_tree.wf / m.group(1)) as f:
+        assert f[m.group(2)].attrs["delta_e"] == 0.5
+
+
+def test_find_by_delta_e_names_the_run_inside_a_chunk(tiny_tree):
+    """fig08: three clearances, two runs per job -> 1.2 is the first run of the second file."""
+    proc = _find(tiny_tree, "--figure", "fig08", "--delta-e", "1.2")
+    assert proc.returncode == 0, proc.stderr
+    (line,) = proc.stdout.strip().splitlines()
+    assert re.match(r"results/sim/[0-9a-f]{12}/N10_c1\.h5 /runs/0000 ", line), line
+
+
+def test_find_without_a_match_says_so(tiny_tree):
+    proc = _find(tiny_tree, "--figure", "fig02", "--label", "zz")
+    assert proc.returncode == 1 and "no run" in proc.stderr and "label=zz" in proc.stderr
+
+
+def test_find_from_a_config_without_an_index(tiny_tree, tmp_path):
+    proc = _find(tiny_tree, "--figure", "fig04", "--N", "5", "--config", "tiny.yaml", "--index", str(tmp_path / "x"))
+    assert proc.returncode == 0, proc.stderr
+    assert re.match(r"results/sim/[0-9a-f]{12}/N5_c0\.h5 /runs/0000 ", proc.stdout)
+
+
+def test_index_is_rebuilt_when_the_config_changes(tiny_tree):
+    cfg = tiny_config()
+    cfg["figures"]["fig02"]["sweeps"][1]["label"] = "c2"
+    (tiny_tree.wf / "relabel.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
+    proc = tiny_tree.snakemake("-n", config="relabel.yaml")
+    stats = proc.stdout.split("Job stats:")[1].split("\n\n")[0]
+    jobs = {m.group(1): int(m.group(2)) for m in re.finditer(r"^(\w+)\s+(\d+)\s*$", stats, re.M)}
+    assert jobs.get("index") == 1 and "simulate" not in jobs, jobs   # a label changes no computation
+
+
+def test_schema_doc_says_how_to_find_a_run():
+    from conftest import ROOT
+
+    text = (ROOT / "docs" / "schema.md").read_text()
+    assert "results/index.csv" in text and "python -m cylimpact find --figure fig02 --label c" in text
+
+
+@pytest.mark.parametrize("crit,n", [({"figure": "fig04"}, 4), ({"figure": "fig04", "N": 2}, 1), ({"delta_e": 0.5}, 5)])
+def test_index_rows_match(crit, n):
+    from cylimpact.config.index import matches
+
+    rows = run_index(load_config_dict(tiny_config()))
+    assert sum(matches(r, **crit) for r in rows) == n
+
+
+def load_config_dict(cfg):
+    from cylimpact.config import validate_config
+
+    return validate_config(cfg)

@@ -6,7 +6,7 @@ printshellcmds: true
 rerun-incomplete: true
 # No directory lock: a run killed with SIGKILL would otherwise leave a stale lock that makes the
 # next plain `snakemake` fail until `snakemake --unlock`. Every output is written under a temporary
-# name and renamed when complete (cylimpact.atomic_io), so a second, concurrent run cannot leave a
+# name and renamed when complete (cylimpact.io.atomic), so a second, concurrent run cannot leave a
 # half-written file either; it can only duplicate work. Remove this line to get the lock back.
 nolock: true
 keep-going: false

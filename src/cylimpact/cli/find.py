@@ -39,9 +39,11 @@ def run(args) -> int:
     from cylimpact.config.index import matches, run_index
     from cylimpact.io.index import RunIndexError, read_index
 
+    root = Path.cwd()
     if args.config is not None:
         rows, source = run_index(load_config(args.config)), str(args.config)
     else:
+        root = args.index.resolve().parent.parent     # paths in the index are relative to results/..
         try:
             rows, source = read_index(args.index), str(args.index)
         except RunIndexError as exc:
@@ -53,7 +55,7 @@ def run(args) -> int:
         print(f"cylimpact find: no run in {source} matches {given}", file=sys.stderr)
         return 1
     for r in hits:
-        state = "" if Path(r["file"]).exists() else "  (not computed yet)"
+        state = "" if (root / r["file"]).exists() else "  (not computed yet)"
         label = f" label {r['label']}" if r["label"] else ""
         print(f"{r['file']} {r['run']}  {r['figure']}{label} delta_e={float(r['delta_e']):g} N={r['N']} n={r['n']} "
               f"t_end={float(r['t_end_ms']):g} ms sweep {r['sweep']}{state}")

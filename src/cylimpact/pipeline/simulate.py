@@ -50,6 +50,15 @@ def modal_numerics(spec: dict, run: dict) -> ModalNumerics:
                          max_events_per_ms=int(spec["max_events_per_ms"]))
 
 
+def _watchdog_stream(log):
+    """Where the watchdog writes: the job's log if it is a real file, else stderr."""
+    try:
+        log.fileno()
+        return log
+    except (AttributeError, OSError, ValueError):
+        return sys.stderr
+
+
 WATCHDOG_FACTOR = 10.0
 WATCHDOG_SLACK_S = 120.0
 
@@ -66,7 +75,7 @@ def simulate_chunk(spec: dict, chunk: dict, eigen_paths: dict, out_path, log=Non
     first = case_of(spec, 0.0)
     N = int(chunk["N"])
     eig = read_eigen_set(eigen_paths, first.geometry, N, first.material)
-    stream = log if log is not None and hasattr(log, "fileno") else sys.stderr
+    stream = _watchdog_stream(log)
     results = []
     for k, r in enumerate(chunk["runs"]):
         budget = watchdog_s if watchdog_s is not None else watchdog_budget_s(spec, r)

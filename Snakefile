@@ -37,7 +37,12 @@ if not workflow.overwrite_configfiles:
 # Snakemake passes as strings below the top level) are typed by the schema; then the schema,
 # physical, load and cost checks (cylimpact.config). One message naming key, value and what is
 # allowed; nothing under results/ is created.
-CONFIG_FILES = [str(p) for p in workflow.overwrite_configfiles] or ["config/config.yaml"]
+def _relative(p):
+    p = os.path.abspath(p)
+    return os.path.relpath(p) if p.startswith(os.getcwd() + os.sep) else p
+
+
+CONFIG_FILES = [_relative(p) for p in workflow.overwrite_configfiles] or ["config/config.yaml"]
 try:
     _checked = load_workflow_config(CONFIG_FILES, workflow.config_settings.config)
 except ConfigError as exc:

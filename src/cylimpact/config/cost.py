@@ -255,7 +255,8 @@ def _reject(where, value, job, est_text, limit_name, limit, hint):
 
 
 def _fmt_mb(mb):
-    return f"~{mb / 1024:.3g} GiB" if mb >= 1024 else f"~{mb:.0f} MB"
+    gib = mb * MB / 2**30
+    return f"~{gib:.3g} GiB" if gib >= 1 else f"~{mb:.0f} MB"
 
 
 def _fmt_s(s):

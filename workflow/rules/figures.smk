@@ -9,13 +9,14 @@ rule figure:
         # figures.style imports the figure's module by name: name it here too
         code=lambda wc: code_inputs("workflow/scripts/figure.py", f"cylimpact.figures.{wc.fig}"),
     output:
-        png=report("results/figures/{fig}.png", category="Figures", labels={"figure": "{fig}"}),
+        png=report("results/figures/{fig}.png", category="Figures", labels=lambda wc: figure_report_labels(wc.fig)),
         pdf="results/figures/{fig}.pdf",
     params:
         entry=lambda wc: config["figures"][wc.fig],
         sweeps=lambda wc: {sid: SWEEPS[sid] for sid in figure_sweeps(wc.fig)},
         order=lambda wc: figure_sweeps(wc.fig),
         analysis=config["analysis"],
+        provenance=lambda wc: figure_provenance(wc.fig),
     wildcard_constraints:
         fig=r"fig[0-9]{2}",
     log:
@@ -24,8 +25,7 @@ rule figure:
         "results/benchmarks/rules/figure/{fig}.tsv"
     threads: 1
     resources:
-        mem_mb=3000,
-        runtime=10,
+        **figure_resources(),
     script:
         "../scripts/figure.py"
 

@@ -7,6 +7,8 @@ import numpy as np
 
 from cylimpact import __version__
 from cylimpact.io.atomic import atomic_h5
+from cylimpact.io.hdf5 import dataset
+from cylimpact.solvers.base import SERIES_UNITS
 
 
 def write_spectra(path, spec_arrays: dict, runs: list, t_cut_s: float, window: str = "hann", starts=None):
@@ -22,9 +24,9 @@ def write_spectra(path, spec_arrays: dict, runs: list, t_cut_s: float, window: s
             if starts is not None and k in starts:
                 g.attrs["t_start_s"] = float(starts[k])
             gq = g.create_group(q)
-            gq.create_dataset("freq_hz", data=freq.astype(np.float32), compression="gzip").attrs["unit"] = "Hz"
-            gq.create_dataset("amplitude", data=amp.astype(np.float32), compression="gzip").attrs["unit"] = (
-                "unit of the series (Ue: m^3/N, P2e: 1)")
+            dataset(gq, "freq_hz", freq.astype(np.float32), "Hz", compression="gzip")
+            dataset(gq, "amplitude", amp.astype(np.float32),
+                    f"{SERIES_UNITS[q]} (single-sided amplitude, window-corrected)", compression="gzip")
 
 
 def read_spectra(path) -> dict:
@@ -79,7 +81,7 @@ def write_dimension_curves(path, curves: dict, runs: list, table=None):
                 gg.attrs.update(_plateau_attrs(r))
                 for ds, field, unit in specs:
                     data = np.asarray(getattr(r, field))
-                    gg.create_dataset(ds, data=data.astype(np.int8) if data.dtype == bool else data).attrs["unit"] = unit
+                    dataset(gg, ds, data.astype(np.int8) if data.dtype == bool else data, unit)
 
 
 def read_dimension_curves(path) -> dict:

@@ -10,12 +10,14 @@ geometries:
   main: {a1: 0.2, b1: 0.4, b2: 0.6}
   small: {a1: 0.2, b1: 0.3, b2: 0.4}
 numerics:
+  solvers: [modal, wave]
   N: 40
   n: 100
   detection: refined
   impact_requires_closing: true
   max_events_per_ms: 400
   runs_per_job: 4
+  wave: {h_um: 1000, max_events_per_ms: 4000}
 analysis:
   cluster_gap_fraction: 0.25
   transient_ms: 2.0
@@ -40,10 +42,10 @@ figures:
   fig04:
     title: N_c and N_i against N and n at De = 0.5
     sweeps:
-      - {label: N-paper, geometry: main, delta_e: [0.5], N: [1, 2, 5, 10, 20, 40], detection: paper, t_end_ms: 10}
-      - {label: n-paper, geometry: main, delta_e: [0.5], n: [10, 20, 50, 100], detection: paper, t_end_ms: 10}
-      - {label: N-refined, geometry: main, delta_e: [0.5], N: [1, 2, 5, 10, 20, 40], t_end_ms: 10}
-      - {label: n-refined, geometry: main, delta_e: [0.5], n: [10, 20, 50, 100], t_end_ms: 10}
+      - {label: N-paper, geometry: main, delta_e: [0.5], N: [1, 2, 5, 10, 20, 40], detection: paper, t_end_ms: 10, wave: {h_um: [4000, 2000, 1000]}}
+      - {label: n-paper, geometry: main, delta_e: [0.5], n: [10, 20, 50, 100], detection: paper, t_end_ms: 10, wave: {h_um: [4000, 2000, 1000]}}
+      - {label: N-refined, geometry: main, delta_e: [0.5], N: [1, 2, 5, 10, 20, 40], t_end_ms: 10, wave: {h_um: [4000, 2000, 1000]}}
+      - {label: n-refined, geometry: main, delta_e: [0.5], n: [10, 20, 50, 100], t_end_ms: 10, wave: {h_um: [4000, 2000, 1000]}}
   fig05:
     title: N_c and N_i against De
     sweeps:
@@ -53,11 +55,11 @@ figures:
   fig06:
     title: P2e for N = 1, 2, 40 at De = 0.1
     sweeps:
-      - {geometry: main, delta_e: [0.1], N: [1, 2, 40], t_end_ms: 10, series: {quantities: [P2e], every: 1}}
+      - {geometry: main, delta_e: [0.1], N: [1, 2, 40], t_end_ms: 10, series: {quantities: [P2e], every: 1}, wave: {h_um: [4000, 2000, 1000]}}
   fig07:
     title: Spectra for N = 10, 20, 40 at the chaotic De
     sweeps:
-      - {geometry: main, delta_e: [1.9], N: [10, 20, 40], t_end_ms: 10, series: {quantities: [Ue1, Ue2, P2e], every: 10}}
+      - {geometry: main, delta_e: [1.9], N: [10, 20, 40], t_end_ms: 10, series: {quantities: [Ue1, Ue2, P2e], every: 10}, wave: {h_um: [4000, 2000, 1000]}}
   fig08:
     title: Ue2 and P2e as De grows
     sweeps:

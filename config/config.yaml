@@ -8,12 +8,16 @@ geometries:
   main: {a1: 0.2, b1: 0.4, b2: 0.6}
   small: {a1: 0.2, b1: 0.3, b2: 0.4}
 numerics:
+  solvers: [modal, wave]        # every figure and the report under each (figNN.png: the first; figNN_wave.png)
   N: 200                        # modes per cylinder (inner, outer and total each)
   n: 100                        # dt = ((b2 - a1)/C)/n
   detection: refined            # refined | paper
   impact_requires_closing: true # paper mode only: an impact also needs dg/dt < 0
   max_events_per_ms: 400        # chatter guard: stop the run with a warning beyond this rate
   runs_per_job: 50              # runs of a sweep batched into one Snakemake job
+  wave:                         # the wave solver (exact transport at CFL 1, energy-conserving contact)
+    h_um: 200                   # cell width (um); a sweep's `wave: {h_um: ...}` overrides it (reproduction notes A25)
+    max_events_per_ms: 10000    # the continuum chatters: up to ~3000 events/ms at h = 200 um
 analysis:
   cluster_gap_fraction: 0.25    # contacts separated by less than this x (1/f_T) form one cluster
   transient_ms: 5.0             # earliest start of spectra and embeddings (the settling criterion may start later)
@@ -38,24 +42,24 @@ figures:
   fig04:
     title: N_c and N_i against N and n at De = 0.5
     sweeps:
-      - {label: N-paper, geometry: main, delta_e: [0.5], N: [1, 2, 5, 10, 20, 50, 100, 150, 180, 200], detection: paper, t_end_ms: 20}
-      - {label: n-paper, geometry: main, delta_e: [0.5], n: [10, 20, 50, 100, 200, 500], detection: paper, t_end_ms: 20}
-      - {label: N-refined, geometry: main, delta_e: [0.5], N: [1, 2, 5, 10, 20, 50, 100, 150, 180, 200], t_end_ms: 20}
-      - {label: n-refined, geometry: main, delta_e: [0.5], n: [10, 20, 50, 100, 200, 500], t_end_ms: 20}
+      - {label: N-paper, geometry: main, delta_e: [0.5], N: [1, 2, 5, 10, 20, 50, 100, 150, 180, 200], detection: paper, t_end_ms: 20, wave: {h_um: [2000, 1000, 500, 250, 200, 100]}}
+      - {label: n-paper, geometry: main, delta_e: [0.5], n: [10, 20, 50, 100, 200, 500], detection: paper, t_end_ms: 20, wave: {h_um: [2000, 1000, 500, 250, 200, 100]}}
+      - {label: N-refined, geometry: main, delta_e: [0.5], N: [1, 2, 5, 10, 20, 50, 100, 150, 180, 200], t_end_ms: 20, wave: {h_um: [2000, 1000, 500, 250, 200, 100]}}
+      - {label: n-refined, geometry: main, delta_e: [0.5], n: [10, 20, 50, 100, 200, 500], t_end_ms: 20, wave: {h_um: [2000, 1000, 500, 250, 200, 100]}}
   fig05:
     title: N_c and N_i against De
     sweeps:
-      - {label: coarse, geometry: main, delta_e: {start: 0.0, stop: 3.0, num: 301}, N: [50, 200], t_end_ms: 20}
-      - {label: zoom1, geometry: main, delta_e: {start: 0.60, stop: 0.61, num: 51}, t_end_ms: 20}
-      - {label: zoom2, geometry: main, delta_e: {start: 1.90, stop: 1.91, num: 51}, t_end_ms: 20}
+      - {label: coarse, geometry: main, delta_e: {start: 0.0, stop: 3.0, num: 301}, N: [50, 200], t_end_ms: 20, wave: {h_um: [1000, 400]}}
+      - {label: zoom1, geometry: main, delta_e: {start: 0.60, stop: 0.61, num: 51}, t_end_ms: 20, wave: {h_um: 400}}
+      - {label: zoom2, geometry: main, delta_e: {start: 1.90, stop: 1.91, num: 51}, t_end_ms: 20, wave: {h_um: 400}}
   fig06:
     title: P2e for N = 1, 2, 200 at De = 0.1
     sweeps:
-      - {geometry: main, delta_e: [0.1], N: [1, 2, 200], t_end_ms: 10, series: {quantities: [P2e], every: 1}}
+      - {geometry: main, delta_e: [0.1], N: [1, 2, 200], t_end_ms: 10, series: {quantities: [P2e], every: 1}, wave: {h_um: [4000, 1000, 200]}}
   fig07:
     title: Spectra for N = 50, 100, 200 at the chaotic De
     sweeps:
-      - {geometry: main, delta_e: [1.9], N: [50, 100, 200], t_end_ms: 100, series: {quantities: [Ue1, Ue2, P2e], every: 10}}
+      - {geometry: main, delta_e: [1.9], N: [50, 100, 200], t_end_ms: 100, series: {quantities: [Ue1, Ue2, P2e], every: 10}, wave: {h_um: [1000, 400, 200]}}
   fig08:
     title: Ue2 and P2e as De grows
     sweeps:
@@ -76,13 +80,13 @@ figures:
     title: 3-D delay embedding of Ue2 (shares the run set of fig14)
     options: {show_delta_e: [0.3, 0.6, 0.8, 1.0]}
     sweeps:
-      - {geometry: main, delta_e: [0.1, 0.3, 0.5, 0.6, 0.8, 1.0, 1.2, 1.5, 1.9, 2.4], t_end_ms: 2885, series: {quantities: [Ue2], t0_ms: 5, every: 12}}
+      - {geometry: main, delta_e: [0.1, 0.3, 0.5, 0.6, 0.8, 1.0, 1.2, 1.5, 1.9, 2.4], t_end_ms: 2885, series: {quantities: [Ue2], t0_ms: 5, every: 12}, wave: {h_um: 1000, max_events_per_ms: 2000}}
   fig13:
     title: 3-D delay embedding, rotated view (shares the run set of fig14)
     options: {show_delta_e: [0.3, 0.6, 0.8, 1.0]}
     sweeps:
-      - {geometry: main, delta_e: [0.1, 0.3, 0.5, 0.6, 0.8, 1.0, 1.2, 1.5, 1.9, 2.4], t_end_ms: 2885, series: {quantities: [Ue2], t0_ms: 5, every: 12}}
+      - {geometry: main, delta_e: [0.1, 0.3, 0.5, 0.6, 0.8, 1.0, 1.2, 1.5, 1.9, 2.4], t_end_ms: 2885, series: {quantities: [Ue2], t0_ms: 5, every: 12}, wave: {h_um: 1000, max_events_per_ms: 2000}}
   fig14:
     title: Information dimension against De
     sweeps:
-      - {geometry: main, delta_e: [0.1, 0.3, 0.5, 0.6, 0.8, 1.0, 1.2, 1.5, 1.9, 2.4], t_end_ms: 2885, series: {quantities: [Ue2], t0_ms: 5, every: 12}}
+      - {geometry: main, delta_e: [0.1, 0.3, 0.5, 0.6, 0.8, 1.0, 1.2, 1.5, 1.9, 2.4], t_end_ms: 2885, series: {quantities: [Ue2], t0_ms: 5, every: 12}, wave: {h_um: 1000, max_events_per_ms: 2000}}

@@ -255,3 +255,19 @@ def test_scaled_history_independent_of_p0():
     np.testing.assert_allclose(a.events["time"], b.events["time"], rtol=0, atol=1e-15)
     for q in ("Ue1", "P2e"):
         np.testing.assert_allclose(a.series[q], b.series[q], rtol=0, atol=1e-11)
+
+
+def test_event_table_grows_without_changing_the_run(monkeypatch):
+    """The event table starts small and doubles when full (a long run must not allocate its
+    whole chatter cap up front): a run whose table grows twice records the same events as
+    one that never grows."""
+    import cylimpact.solvers.wave.solver as wave_solver
+
+    c = case(0.5, 5e-3)
+    big = solve(c, WaveNumerics(h_mm=0.5, max_events_per_ms=4000))
+    monkeypatch.setattr(wave_solver, "INITIAL_EVENT_ROWS", 16)
+    small = solve(c, WaveNumerics(h_mm=0.5, max_events_per_ms=4000))
+    assert big.events["time"].size > 16 * 2 ** 2
+    for k in EVENT_KEYS:
+        np.testing.assert_array_equal(small.events[k], big.events[k])
+    assert small.status == big.status == "complete"

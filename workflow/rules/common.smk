@@ -10,7 +10,7 @@ import json
 import os
 from pathlib import Path
 
-from cylimpact.config import all_sweeps, config_hash, figure_hash, job_costs, sweep_chunks
+from cylimpact.config import all_sweeps, config_hash, default_solver, figure_hash, figure_solvers, job_costs, sweep_chunks
 from cylimpact.config import figure_sweeps as _figure_sweeps
 from cylimpact.config import layout
 from cylimpact.config.cost import REPORT_COST
@@ -56,9 +56,9 @@ COSTS = job_costs(config)    # memory and time estimates of every job (rules' re
 
 
 def needed_eigen_tables(sweeps=None):
-    """Sorted [(geometry, N)] of every eigen-table set the sweeps use."""
+    """Sorted [(geometry, N)] of every eigen-table set the (modal) sweeps use."""
     sweeps = SWEEPS if sweeps is None else sweeps
-    return sorted({(s["geometry"], int(N)) for s in sweeps.values() for N in s["N"]})
+    return sorted({(s["geometry"], int(N)) for s in sweeps.values() if s.get("solver") == "modal" for N in s["N"]})
 
 
 def eigen_paths(geometry, N):
@@ -103,35 +103,49 @@ FIGURES = sorted(config["figures"])
 
 
 def chunks(sid):
-    """The chunks (one N each, at most runs_per_job runs) of sweep sid."""
+    """The chunks (one resolution each, at most runs_per_job runs) of sweep sid."""
     return sweep_chunks(SWEEPS[sid], RUNS_PER_JOB)
 
 
-def chunk_of(sid, N, index):
+def chunk_of(sid, stem):
+    """The chunk of sweep sid stored in results/sim/<sid>/<stem>.h5 (stem e.g. 'N200_c0', 'h200um_c1')."""
     for c in chunks(sid):
-        if c["N"] == int(N) and c["index"] == int(index):
+        if c["stem"] == stem:
             return c
-    raise WorkflowError(f"sweep {sid} has no chunk N={N} index={index}")
+    raise WorkflowError(f"sweep {sid} has no chunk {stem}")
 
 
 def sim_files(sid):
     return layout.sim_files(sid, SWEEPS[sid], RUNS_PER_JOB)
 
 
-def figure_sweeps(fig):
-    """Sweep ids of one figure, in the order of its config entry."""
-    if fig not in config["figures"]:
-        raise WorkflowError(f"figure {fig!r} is not defined in the config; defined: {FIGURES}")
-    return [sid for _, _, sid in _figure_sweeps(config, fig)]
+DEFAULT_SOLVER = default_solver(config)
+# every figure file: stem 'figNN' (default solver) or 'figNN_<solver>' -> (figure, solver)
+FIGURE_STEMS = {layout.figure_stem(fig, solver, DEFAULT_SOLVER): (fig, solver)
+                for fig in FIGURES for solver in figure_solvers(config, fig)}
+
+
+def stem_parts(stem):
+    """(figure, solver) of a figure file stem."""
+    if stem not in FIGURE_STEMS:
+        raise WorkflowError(f"figure {stem!r} is not made by this configuration; it makes: {sorted(FIGURE_STEMS)}")
+    return FIGURE_STEMS[stem]
+
+
+def figure_sweeps(stem):
+    """Sweep ids of one figure file (a figure under one solver), in the order of its config entry."""
+    fig, solver = stem_parts(stem)
+    return [sid for _, _, sid in _figure_sweeps(config, fig, solver)]
 
 
 ANALYSIS_FILES = layout.ANALYSIS_FILES
 
 
-def figure_inputs(fig):
-    """Every file figure `fig` reads: its sweeps' simulation files and analysis outputs."""
+def figure_inputs(stem):
+    """Every file figure file `stem` reads: its sweeps' simulation files and analysis outputs."""
     out = []
-    for sid in figure_sweeps(fig):
+    fig = stem_parts(stem)[0]
+    for sid in figure_sweeps(stem):
         for need in FIGURE_NEEDS[fig]:
             if need == "series":
                 out += sim_files(sid)
@@ -140,20 +154,23 @@ def figure_inputs(fig):
     return out
 
 
-def figure_provenance(fig):
+def figure_provenance(stem):
     """What a figure records (a rule param: it changes exactly when the figure's inputs do)."""
-    return {"figure": fig, "figure_hash": figure_hash(config, fig)}
+    fig, solver = stem_parts(stem)
+    return {"figure": fig, "solver": solver, "figure_hash": figure_hash(config, fig, solver)}
 
 
 # ------------------------------------------------------------------ resources from the cost model
 
 
-def _chunk_cost(wc):
-    return COSTS.chunk(SWEEPS[wc.sweep], chunk_of(wc.sweep, wc.N, wc.chunk), wc.sweep)
+def _chunk_cost(wc, res):
+    stem = f"N{wc.N}_c{wc.chunk}" if res == "N" else f"h{wc.h}um_c{wc.chunk}"
+    return COSTS.chunk(SWEEPS[wc.sweep], chunk_of(wc.sweep, stem), wc.sweep)
 
 
-def simulate_resources():
-    return dict(mem_mb=lambda wc: _chunk_cost(wc).mem_mb_int, runtime=lambda wc: _chunk_cost(wc).runtime_min)
+def simulate_resources(res):
+    """mem_mb and runtime of a simulate job (res: 'N' for the modal rule, 'h' for the wave rule)."""
+    return dict(mem_mb=lambda wc: _chunk_cost(wc, res).mem_mb_int, runtime=lambda wc: _chunk_cost(wc, res).runtime_min)
 
 
 def eigen_resources():
@@ -167,7 +184,8 @@ def reader_resources(rule_name):
 
 
 def figure_resources():
-    return dict(mem_mb=lambda wc: COSTS.figure(wc.fig).mem_mb_int, runtime=lambda wc: COSTS.figure(wc.fig).runtime_min)
+    return dict(mem_mb=lambda wc: COSTS.figure(*stem_parts(wc.stem)).mem_mb_int,
+                runtime=lambda wc: COSTS.figure(*stem_parts(wc.stem)).runtime_min)
 
 
 # ------------------------------------------------------------------ leftovers of killed jobs
@@ -195,12 +213,12 @@ def check_tree_for_report():
     from cylimpact.io.provenance import read_png_provenance, read_report_provenance
 
     stale = []
-    for fig in FIGURES:
-        png = layout.figure_path(fig)
+    for stem, (fig, solver) in FIGURE_STEMS.items():
+        png = layout.figure_path(stem)
         if not os.path.exists(png):
             continue
         rec = read_png_provenance(png)
-        if rec.get("figure_hash") != figure_hash(config, fig):
+        if rec.get("figure_hash") != figure_hash(config, fig, solver):
             stale.append((png, rec))
     md = "results/report/report.md"
     if os.path.exists(md):
@@ -217,16 +235,18 @@ def check_tree_for_report():
             f"--configfile/--config first, or ask for the report of the configuration that made it")
 
 
-def figure_report_labels(fig):
-    """Labels of a figure in the HTML report: its name and the configuration it was made from
-    (read from the PNG), marked when that is not the current one."""
+def figure_report_labels(stem):
+    """Labels of a figure in the HTML report: its name, solver and the configuration it was made
+    from (read from the PNG), marked when that is not the current one."""
     from cylimpact.io.provenance import read_png_provenance
 
-    rec = read_png_provenance(layout.figure_path(fig)) if os.path.exists(layout.figure_path(fig)) else {}
+    fig, solver = stem_parts(stem)
+    png = layout.figure_path(stem)
+    rec = read_png_provenance(png) if os.path.exists(png) else {}
     made = ", ".join(rec.get("config_files", [])) or "unrecorded"
-    if rec.get("figure_hash") != figure_hash(config, fig):
+    if rec.get("figure_hash") != figure_hash(config, fig, solver):
         made += " (NOT the current configuration)"
-    return {"figure": fig, "made from": made}
+    return {"figure": fig, "solver": solver, "made from": made}
 
 
 if _report_requested():

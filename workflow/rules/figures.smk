@@ -1,28 +1,31 @@
-# Stage 6: Figures 2-14 (PNG and PDF) from the stage outputs each one reads (cylimpact.figures.NEEDS).
+# Stage 6: Figures 2-14 (PNG and PDF) from the stage outputs each one reads (cylimpact.figures.NEEDS),
+# under each solver of the figure: results/figures/figNN.png (default solver), figNN_<solver>.png.
 
-TARGETS.append(lambda: expand("results/figures/{fig}.{ext}", fig=FIGURES, ext=("png", "pdf")))
+TARGETS.append(lambda: expand("results/figures/{stem}.{ext}", stem=sorted(FIGURE_STEMS), ext=("png", "pdf")))
 
 
 rule figure:
     input:
-        data=lambda wc: figure_inputs(wc.fig),
+        data=lambda wc: figure_inputs(wc.stem),
         # figures.style imports the figure's module by name: name it here too
-        code=lambda wc: code_inputs("workflow/scripts/figure.py", f"cylimpact.figures.{wc.fig}"),
+        code=lambda wc: code_inputs("workflow/scripts/figure.py", f"cylimpact.figures.{stem_parts(wc.stem)[0]}"),
     output:
-        png=report("results/figures/{fig}.png", category="Figures", labels=lambda wc: figure_report_labels(wc.fig)),
-        pdf="results/figures/{fig}.pdf",
+        png=report("results/figures/{stem}.png", category="Figures", labels=lambda wc: figure_report_labels(wc.stem)),
+        pdf="results/figures/{stem}.pdf",
     params:
-        entry=lambda wc: config["figures"][wc.fig],
-        sweeps=lambda wc: {sid: SWEEPS[sid] for sid in figure_sweeps(wc.fig)},
-        order=lambda wc: figure_sweeps(wc.fig),
+        fig=lambda wc: stem_parts(wc.stem)[0],
+        solver=lambda wc: stem_parts(wc.stem)[1],
+        entry=lambda wc: config["figures"][stem_parts(wc.stem)[0]],
+        sweeps=lambda wc: {sid: SWEEPS[sid] for sid in figure_sweeps(wc.stem)},
+        order=lambda wc: figure_sweeps(wc.stem),
         analysis=config["analysis"],
-        provenance=lambda wc: figure_provenance(wc.fig),
+        provenance=lambda wc: figure_provenance(wc.stem),
     wildcard_constraints:
-        fig=r"fig[0-9]{2}",
+        stem=r"fig[0-9]{2}(_[a-z]+)?",
     log:
-        "results/logs/figure/{fig}.log",
+        "results/logs/figure/{stem}.log",
     benchmark:
-        "results/benchmarks/rules/figure/{fig}.tsv"
+        "results/benchmarks/rules/figure/{stem}.tsv"
     threads: 1
     resources:
         **figure_resources(),
@@ -33,7 +36,7 @@ rule figure:
 # Every stage output some figure reads, without rendering (snakemake figure_data).
 rule figure_data:
     input:
-        lambda wc: sorted({f for fig in FIGURES for f in figure_inputs(fig)}),
+        lambda wc: sorted({f for stem in FIGURE_STEMS for f in figure_inputs(stem)}),
 
 
 localrules:

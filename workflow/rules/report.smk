@@ -22,8 +22,9 @@ REPORT_FIGS = [f for f in ("fig02", "fig04", "fig05", "fig07", "fig10", "fig11",
 
 rule report:
     input:
-        data=lambda wc: sorted({f for fig in REPORT_FIGS for f in figure_inputs(fig) if "results/analysis/" in f}),
-        figures=lambda wc: expand("results/figures/{fig}.png", fig=FIGURES),
+        data=lambda wc: sorted({f for stem, (fig, _) in FIGURE_STEMS.items() if fig in REPORT_FIGS
+                                for f in figure_inputs(stem) if "results/analysis/" in f}),
+        figures=lambda wc: expand("results/figures/{stem}.png", stem=sorted(FIGURE_STEMS)),
         code=code_inputs("workflow/scripts/report.py"),
         benchmarks=lambda wc: [p for p in BENCHMARK_TABLES.values() if os.path.exists(p)],
     output:

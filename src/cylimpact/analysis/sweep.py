@@ -19,7 +19,7 @@ from cylimpact.model.material import Material
 from cylimpact.model.modes import wavenumbers
 from cylimpact.analysis.spectra import amplitude_spectrum, find_spectral_peaks, linewidth_fwhm, noise_floor
 
-RUN_KEYS = ("delta_e", "N", "n", "detection")
+RUN_KEYS = ("delta_e", "N", "n", "detection", "solver", "h_um")
 
 
 def reference_period(radii: dict, material: dict) -> float:
@@ -41,9 +41,18 @@ def contacts(events: dict):
     return t[imp], sep_t, peak
 
 
-def _run_id(run: dict) -> dict:
+def run_id(run) -> dict:
+    """The columns that identify a run in every analysis table: delta_e (m^3/N), the modal
+    solver's N, n, detection (empty for the wave solver), the solver, and the wave solver's cell
+    width h_um (um; empty for the modal solver)."""
     p = run.params
-    return {"delta_e": float(p["delta_e"]), "N": int(p["N"]), "n": int(p["n"]), "detection": str(p["detection"])}
+    wave = p.get("solver", "modal") == "wave"
+    return {"delta_e": float(p["delta_e"]),
+            "N": np.nan if wave else int(p["N"]), "n": np.nan if wave else int(p["n"]),
+            "detection": "" if wave else str(p["detection"]),
+            "solver": str(p.get("solver", "modal")),
+            "h_um": int(round(float(p["h_m"]) * 1e6)) if wave else np.nan}
+
 
 
 def energy_audit(run: dict) -> dict:
@@ -64,14 +73,14 @@ def counts_and_clusters(runs: list, gap_fraction: float, t_ref: float):
         res = find_clusters(ti, ts, np.nan_to_num(pk, nan=0.0), (0.0, t_stop + 1e-12), t_ref, gap_fraction)
         ev = run.events
         dur = ts - ti
-        rows.append({"run": k, **_run_id(run), "N_i": res.n_impacts, "N_c": res.n_clusters,
+        rows.append({"run": k, **run_id(run), "N_i": res.n_impacts, "N_c": res.n_clusters,
                      "n_events": int(ev["time"].size), "status": run.status,
                      "t_stop_s": t_stop, **energy_audit(run),
                      "short_contacts_below_1us": int(np.sum(dur < 1e-6)),
                      "forced_events": int(np.sum(ev["forced"]))})
         tab = res.table.copy()
         tab.insert(0, "run", k)
-        for key, val in _run_id(run).items():
+        for key, val in run_id(run).items():
             tab.insert(1, key, val)
         tables.append(tab)
     clusters = pd.concat(tables, ignore_index=True) if tables else pd.DataFrame()
@@ -123,7 +132,7 @@ def spectra(runs: list, t_cut_s: float, f_noise_hz: float = 3000.0, window: str 
             lw = linewidth_fwhm(f, a, f1) if np.isfinite(f1) else (np.nan, np.nan)
             floor = noise_floor(f, a, f_noise_hz)
             for _, p in pk.iterrows():
-                rows.append({"run": k, **_run_id(run), "quantity": q, "freq_hz": p.freq_hz,
+                rows.append({"run": k, **run_id(run), "quantity": q, "freq_hz": p.freq_hz,
                              "amplitude": p.amplitude, "f1_hz": f1,
                              "f1_fwhm_hz": float(np.atleast_1d(lw)[0]),
                              "resolution_hz": float(f[1] - f[0]), "noise_floor": floor,
@@ -179,7 +188,7 @@ def dimensions(runs: list, tau_s: float, dim: int, n_points: int, quantity: str 
         x = _analysed_series(run, quantity, st.t_start_s)
         pts = np.ascontiguousarray(delay_embed(x, lag, dim)[-n_points:])
         cols, curves[k] = dimension_of_points(pts, dt, settings)
-        rows.append({"run": k, **_run_id(run), "n_points": int(pts.shape[0]), "lag_samples": lag,
+        rows.append({"run": k, **run_id(run), "n_points": int(pts.shape[0]), "lag_samples": lag,
                      "tau_s": lag * dt, **_settling_columns(st), **cols, "status": run.status,
                      **energy_audit(run)})
     return pd.DataFrame(rows), curves

@@ -2,6 +2,7 @@
 
     python -m cylimpact find --figure fig02 --label c
     python -m cylimpact find --figure fig05 --delta-e 0.6 --N 200
+    python -m cylimpact find --figure fig02 --label c --solver wave
 
 Reads results/index.csv (written by every workflow run) or, with --config, lists the runs that
 configuration would write.  Prints one line per matching run: the file, the run's group in it
@@ -23,6 +24,8 @@ def add_parser(subparsers):
     p.add_argument("--delta-e", type=float, help="clearance Delta_e (m^3/N; matched to 1e-9 relative)")
     p.add_argument("--N", type=int, help="modes per cylinder")
     p.add_argument("--n", type=int, help="step divisor")
+    p.add_argument("--solver", choices=("modal", "wave"), help="solver")
+    p.add_argument("--h-um", type=int, help="cell width of the wave solver (um)")
     p.add_argument("--sweep", help="sweep id (or its first characters)")
     p.add_argument("--index", type=Path, default=Path("results/index.csv"), help="run index (default %(default)s)")
     p.add_argument("--config", type=Path, default=None,
@@ -48,7 +51,8 @@ def run(args) -> int:
             rows, source = read_index(args.index), str(args.index)
         except RunIndexError as exc:
             raise CliError(str(exc)) from None
-    crit = dict(figure=args.figure, label=args.label, delta_e=args.delta_e, N=args.N, n=args.n, sweep=args.sweep)
+    crit = dict(figure=args.figure, label=args.label, delta_e=args.delta_e, N=args.N, n=args.n, sweep=args.sweep,
+                solver=args.solver, h_um=args.h_um)
     hits = [r for r in rows if matches(r, **crit)]
     if not hits:
         given = ", ".join(f"{k}={v}" for k, v in crit.items() if v is not None) or "no criteria"
@@ -57,6 +61,7 @@ def run(args) -> int:
     for r in hits:
         state = "" if (root / r["file"]).exists() else "  (not computed yet)"
         label = f" label {r['label']}" if r["label"] else ""
-        print(f"{r['file']} {r['run']}  {r['figure']}{label} delta_e={float(r['delta_e']):g} N={r['N']} n={r['n']} "
+        res = f"h={r['h_um']}um" if r["solver"] == "wave" else f"N={r['N']} n={r['n']}"
+        print(f"{r['file']} {r['run']}  {r['figure']}{label} {r['solver']} delta_e={float(r['delta_e']):g} {res} "
               f"t_end={float(r['t_end_ms']):g} ms sweep {r['sweep']}{state}")
     return 0

@@ -14,14 +14,15 @@ from cylimpact.config.cost import DEFAULT_LIMITS, Estimate, check_sweep, job_cos
 from cylimpact.config.errors import ConfigError
 from cylimpact.config.loading import merge, parse_yaml, read_configs, read_yaml
 from cylimpact.config.schema import SCHEMA_PATH, figure_names, figure_needs
-from cylimpact.config.sweeps import (all_sweeps, config_hash, delta_e_values, figure_hash, figure_sweeps,
-                                     resolved_sweep, solver_of, sweep_chunks, sweep_id, sweep_runs, sweep_size,
-                                     with_overrides)
+from cylimpact.config.sweeps import (SOLVERS, all_sweeps, config_hash, default_solver, delta_e_values, figure_hash,
+                                     figure_solvers, figure_sweeps, resolutions, resolved_sweep, solver_of,
+                                     sweep_chunks, sweep_id, sweep_runs, sweep_size, with_overrides)
 from cylimpact.config.validation import check_load, validate_config
 
 __all__ = [
-    "ConfigError", "SCHEMA_PATH", "DEFAULT_LIMITS", "Estimate", "all_sweeps", "check_load", "check_sweep", "coerce",
-    "config_hash", "delta_e_values", "figure_hash", "figure_names", "figure_needs", "figure_sweeps", "job_costs",
+    "ConfigError", "SCHEMA_PATH", "SOLVERS", "DEFAULT_LIMITS", "Estimate", "all_sweeps", "check_load", "check_sweep",
+    "coerce", "config_hash", "default_solver", "delta_e_values", "figure_hash", "figure_names", "figure_needs",
+    "figure_solvers", "figure_sweeps", "job_costs", "resolutions",
     "limits_of", "load_config", "load_workflow_config", "merge", "parse_yaml", "read_configs", "read_yaml",
     "resolved_sweep", "solver_of", "sweep_chunks", "sweep_id", "sweep_runs", "sweep_size", "validate_config",
     "with_overrides",

@@ -24,9 +24,10 @@ import math
 from dataclasses import dataclass, field
 
 from cylimpact.config.errors import ConfigError, key
-from cylimpact.config.layout import eigen_path, figure_path, sim_path
+from cylimpact.config.layout import eigen_path, figure_path, figure_stem, sim_path
 from cylimpact.config.schema import figure_needs
-from cylimpact.config.sweeps import figure_sweeps, n_delta_e, solver_of, sweep_chunks, sweep_size
+from cylimpact.config.sweeps import (default_solver, figure_solvers, figure_sweeps, n_delta_e, solver_of,
+                                     sweep_chunks, sweep_size)
 
 MB = 1e6
 DOUBLE = 8
@@ -107,12 +108,12 @@ def _modal_dt(resolved: dict, run: dict) -> float:
 
 
 def _wave_dt(resolved: dict, run: dict) -> float:
-    return resolved["h_m"] / resolved["material"]["wave_speed"]
+    return run["h_um"] * 1e-6 / resolved["material"]["wave_speed"]
 
 
 def _wave_cells(resolved: dict, run: dict) -> float:
     r = resolved["radii"]
-    return (r["b2"] - r["a1"]) / resolved["h_m"]
+    return (r["b2"] - r["a1"]) / (run["h_um"] * 1e-6)
 
 
 SOLVERS = {
@@ -120,10 +121,11 @@ SOLVERS = {
         "modal", _modal_dt, lambda res, run: 2 * run["N"], step_ns_per_unit=0.42, step_overhead_ns=100.0,
         event_us={50: 10, 100: 30, 200: 80, 300: 160, 500: 350, 700: 600, 1000: 10000, 1400: 12000,
                   2000: 25000}),
-    # the lead's finite-difference solver ("wave", ~1 ns per cell-step, cells = (b2 - a1)/h,
-    # dt = h/C); its resolution key (here `h_m`) is provisional until that solver lands
-    "wave": SolverCost("wave", _wave_dt, _wave_cells, step_ns_per_unit=1.0, step_overhead_ns=100.0,
-                       event_us={}, model_doubles_per_N2=0.0, eigen_s_per_N2=0.0, eigen_doubles_per_N2=0.0),
+    # the wave solver: 0.6-1.0 ns per cell-step (cells = (b2 - a1)/h, dt = h/C), ~90 ns per step
+    # besides (boundaries, interface, FIR outputs), events O(1) each (benchmarks/bench_wave.py)
+    "wave": SolverCost("wave", _wave_dt, _wave_cells, step_ns_per_unit=1.2, step_overhead_ns=150.0,
+                       event_us={1: 1.0, 10**6: 1.0}, model_doubles_per_N2=0.0, eigen_s_per_N2=0.0,
+                       eigen_doubles_per_N2=0.0),
 }
 
 
@@ -167,17 +169,19 @@ def run_cost(resolved: dict, run: dict) -> RunCost:
     t_end = resolved["t_end_ms"] * 1e-3
     steps = t_end / dt
     ser = resolved.get("series")
+    every = 1
     if ser:
+        every = ser["every"] if "every" in ser else max(1, round(ser["sample_dt_s"] / dt))
         i0 = math.ceil(ser["t0_ms"] * 1e-3 / dt - 1e-9)
         i1 = min(steps, math.floor(min(ser["t1_ms"], resolved["t_end_ms"]) * 1e-3 / dt + 1e-9))
-        samples, q = max(0.0, (i1 - i0) // ser["every"] + 1), len(ser["quantities"])
+        samples, q = max(0.0, (i1 - i0) // every + 1), len(ser["quantities"])
     else:
         samples, q = 0.0, 0
     events = float(event_cap(resolved)) if sc.event_us else 0.0
     units = sc.units(resolved, run)
-    sample_ns = sc.step_ns_per_unit * units * q / (ser["every"] if ser else 1)
+    sample_ns = sc.step_ns_per_unit * units * q / every
     step_s = steps * (sc.step_ns_per_unit * units + sc.step_overhead_ns + sample_ns) * 1e-9
-    event_s = events * sc.event_s(run["N"])
+    event_s = events * sc.event_s(run.get("N", 1))
     return RunCost(steps, events, samples, q, sc.run_overhead_s + step_s + event_s, step_s, event_s)
 
 
@@ -195,7 +199,7 @@ def chunk_cost(resolved: dict, chunk: dict) -> Estimate:
     """One simulate job: the model, every run's kept events and series (the file is written at the
     end), the largest run's working arrays and the copies made while writing."""
     sc = solver_cost(resolved)
-    N = int(chunk["N"])
+    N = int(chunk.get("N", 0))
     costs = [run_cost(resolved, r) for r in chunk["runs"]]
     model = sc.model_doubles_per_N2 * N * N * DOUBLE
     kept = sum(c.events_bytes + c.series_bytes for c in costs)
@@ -205,10 +209,11 @@ def chunk_cost(resolved: dict, chunk: dict) -> Estimate:
     parts = {"the N x N model": model, "stored series": sum(c.series_bytes for c in costs) * 2,
              "event tables (chatter cap)": sum(c.events_bytes for c in costs) * 2}
     mem_what = max(parts, key=parts.get)
-    secs = sum(c.seconds for c in costs) + eigen_cost(N, resolved).seconds * 0.05
+    secs = sum(c.seconds for c in costs) + (eigen_cost(N, resolved).seconds * 0.05 if N else 0.0)
     ev, st = sum(c.event_seconds for c in costs), sum(c.step_seconds for c in costs)
-    time_what = (f"{len(costs)} runs, up to {costs[0].events:.3g} events each at N = {N}" if ev >= st
-                 else f"{len(costs)} runs of {costs[0].steps:.3g} steps at N = {N}")
+    at = f"N = {N}" if N else f"h = {chunk.get('h_um')} um"
+    time_what = (f"{len(costs)} runs, up to {costs[0].events:.3g} events each at {at}" if ev >= st
+                 else f"{len(costs)} runs of {costs[0].steps:.3g} steps at {at}")
     return Estimate(mem, secs, f"{mem_what} of {len(costs)} runs", time_what)
 
 
@@ -245,7 +250,12 @@ def _sweep_key(fig, i, sw, name):
     return key(("figures", fig, "sweeps", i, name)) if name in sw else None
 
 
-def _n_key(cfg, fig, i, sw):
+def _n_key(cfg, fig, i, sw, solver="modal"):
+    """The key and value of a sweep's resolution, for messages."""
+    if solver == "wave":
+        w = sw.get("wave", {})
+        return (key(("figures", fig, "sweeps", i, "wave", "h_um")) if "h_um" in w else "numerics.wave.h_um"), \
+            w.get("h_um", cfg["numerics"]["wave"]["h_um"])
     return (_sweep_key(fig, i, sw, "N") or "numerics.N"), sw.get("N", cfg["numerics"]["N"])
 
 
@@ -274,7 +284,8 @@ def check_costs(cfg: dict) -> None:
     total_runs, total_jobs = 0, 0
     for fig in sorted(cfg["figures"]):
         for i, sw in enumerate(cfg["figures"][fig]["sweeps"]):
-            runs, jobs = sweep_size(cfg, sw)
+            sizes = [sweep_size(cfg, sw, solver) for solver in figure_solvers(cfg, fig)]
+            runs, jobs = sum(r for r, _ in sizes), sum(j for _, j in sizes)
             where = key(("figures", fig, "sweeps", i, "delta_e"))
             if runs > lim["max_runs"]:
                 raise ConfigError(f"config: '{where}' = {n_delta_e(sw['delta_e'])} clearances: this sweep has "
@@ -289,13 +300,13 @@ def check_costs(cfg: dict) -> None:
 
     # 2) every job
     seen_eigen, seen_sweeps = set(), set()
-    for fig in sorted(cfg["figures"]):
+    for fig, solver in ((f, s) for f in sorted(cfg["figures"]) for s in figure_solvers(cfg, f)):
         entry_sweeps = cfg["figures"][fig]["sweeps"]
         fig_mem, fig_s, fig_what = FIGURE_BASE_MB, 10.0, []
-        for i, res, sid in figure_sweeps(cfg, fig):
+        for i, res, sid in figure_sweeps(cfg, fig, solver):
             sw = entry_sweeps[i]
-            nkey, nval = _n_key(cfg, fig, i, sw)
-            for N in res["N"]:
+            nkey, nval = _n_key(cfg, fig, i, sw, solver)
+            for N in res.get("N", []):
                 if (res["geometry"], N) in seen_eigen:
                     continue
                 seen_eigen.add((res["geometry"], N))
@@ -309,7 +320,7 @@ def check_costs(cfg: dict) -> None:
                             "use fewer modes")
             for ch in sweep_chunks(res, rpj) if sid not in seen_sweeps else []:
                 est = chunk_cost(res, ch)
-                job = f"the simulate job {sim_path(sid, ch['N'], ch['index'])} ({len(ch['runs'])} runs)"
+                job = f"the simulate job {sim_path(sid, ch['stem'])} ({len(ch['runs'])} runs)"
                 if est.mem_mb > max_mb:
                     where, value = _mem_key(cfg, fig, i, sw, est, nkey, nval)
                     _reject(where, value, job, f"{_fmt_mb(est.mem_mb)} ({est.mem_what})", "max_mem_mb",
@@ -331,7 +342,7 @@ def check_costs(cfg: dict) -> None:
         if fig_what and (fig_mem > max_mb or fig_s > max_s):
             f, i, sw = fig_what[0]
             _check_reader(Estimate(fig_mem, fig_s, "its sweeps' series"), max_mb, max_s, lim, f, i, sw,
-                          f"the figure job {figure_path(fig)}")
+                          f"the figure job {figure_path(figure_stem(fig, solver, default_solver(cfg)))}")
 
 
 _MEM_HINT = ("shorten the run, store the series less often (series.every) or over a shorter window, "
@@ -404,17 +415,17 @@ class JobCosts:
         return self._memo(("eigen", int(N)), lambda: eigen_cost(int(N)))
 
     def chunk(self, resolved: dict, chunk: dict, sid: str) -> Estimate:
-        return self._memo(("chunk", sid, chunk["N"], chunk["index"]), lambda: chunk_cost(resolved, chunk))
+        return self._memo(("chunk", sid, chunk["stem"]), lambda: chunk_cost(resolved, chunk))
 
     def reader(self, resolved: dict, sid: str, rule: str) -> Estimate:
         return self._memo((rule, sid), lambda: sweep_reader_cost(resolved, self.rpj, rule, self.cfg["analysis"]))
 
-    def figure(self, fig: str) -> Estimate:
+    def figure(self, fig: str, solver: str | None = None) -> Estimate:
         def f():
             mem, secs = FIGURE_BASE_MB, 10.0
             if "series" in figure_needs().get(fig, ()):
-                for _, res, sid in figure_sweeps(self.cfg, fig):
+                for _, res, sid in figure_sweeps(self.cfg, fig, solver):
                     e = self.reader(res, sid, "figure")
                     mem, secs = mem + e.mem_mb - FIGURE_BASE_MB, secs + e.seconds - 10.0
             return Estimate(mem, secs, "figure", "figure")
-        return self._memo(("figure", fig), f)
+        return self._memo(("figure", fig, solver), f)

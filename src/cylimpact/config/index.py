@@ -11,9 +11,9 @@ find` searches it.
 from __future__ import annotations
 
 from cylimpact.config.layout import run_key, sim_path
-from cylimpact.config.sweeps import figure_sweeps, solver_of, sweep_chunks
+from cylimpact.config.sweeps import figure_solvers, figure_sweeps, solver_of, sweep_chunks
 
-COLUMNS = ("figure", "entry", "label", "sweep", "geometry", "solver", "detection", "delta_e", "N", "n",
+COLUMNS = ("figure", "entry", "label", "sweep", "geometry", "solver", "detection", "delta_e", "N", "n", "h_um",
            "t_end_ms", "series", "file", "run")
 
 
@@ -21,22 +21,23 @@ def run_index(cfg: dict) -> list[dict]:
     """One row per run of every figure, in figure and config order (see the module docstring)."""
     rows = []
     rpj = cfg["numerics"]["runs_per_job"]
-    for fig in sorted(cfg["figures"]):
+    for fig, solver in ((f, s) for f in sorted(cfg["figures"]) for s in figure_solvers(cfg, f)):
         entries = cfg["figures"][fig]["sweeps"]
-        for i, res, sid in figure_sweeps(cfg, fig):
+        for i, res, sid in figure_sweeps(cfg, fig, solver):
             series = "+".join(res["series"]["quantities"]) if res["series"] else ""
             for ch in sweep_chunks(res, rpj):
-                path = sim_path(sid, ch["N"], ch["index"])
+                path = sim_path(sid, ch["stem"])
                 for k, r in enumerate(ch["runs"]):
                     rows.append({"figure": fig, "entry": i, "label": str(entries[i].get("label", "")),
                                  "sweep": sid, "geometry": res["geometry"], "solver": solver_of(res),
-                                 "detection": res["detection"], "delta_e": r["delta_e"], "N": r["N"],
-                                 "n": r["n"], "t_end_ms": res["t_end_ms"], "series": series,
-                                 "file": path, "run": run_key(k)})
+                                 "detection": res.get("detection", ""), "delta_e": r["delta_e"],
+                                 "N": r.get("N", ""), "n": r.get("n", ""), "h_um": r.get("h_um", ""),
+                                 "t_end_ms": res["t_end_ms"], "series": series, "file": path, "run": run_key(k)})
     return rows
 
 
-def matches(row: dict, figure=None, label=None, delta_e=None, N=None, n=None, sweep=None, rtol=1e-9) -> bool:
+def matches(row: dict, figure=None, label=None, delta_e=None, N=None, n=None, sweep=None, rtol=1e-9,
+            solver=None, h_um=None) -> bool:
     """Whether an index row matches every given criterion (Delta_e to a relative tolerance)."""
     if figure is not None and row["figure"] != figure:
         return False
@@ -44,10 +45,11 @@ def matches(row: dict, figure=None, label=None, delta_e=None, N=None, n=None, sw
         return False
     if sweep is not None and not str(row["sweep"]).startswith(str(sweep)):
         return False
-    if N is not None and int(row["N"]) != int(N):
+    if solver is not None and row["solver"] != solver:
         return False
-    if n is not None and int(row["n"]) != int(n):
-        return False
+    for name, want in (("N", N), ("n", n), ("h_um", h_um)):
+        if want is not None and (row[name] in ("", None) or int(float(row[name])) != int(want)):
+            return False
     if delta_e is not None and abs(float(row["delta_e"]) - float(delta_e)) > rtol * max(1.0, abs(float(delta_e))):
         return False
     return True

@@ -28,21 +28,28 @@ def eigen_paths(geometry: str, N: int) -> dict:
     return {c: eigen_path(geometry, c, N) for c in CYLINDERS}
 
 
-def sim_path(sid: str, N: int, chunk: int) -> str:
-    return f"{RESULTS}/sim/{sid}/N{int(N)}_c{int(chunk)}.h5"
+def sim_path(sid: str, stem: str) -> str:
+    """A simulation file: stem 'N200_c0' (modal: N, chunk) or 'h200um_c0' (wave: h, chunk)."""
+    return f"{RESULTS}/sim/{sid}/{stem}.h5"
 
 
 def sim_files(sid: str, resolved: dict, runs_per_job: int) -> list[str]:
-    """The simulation files of one sweep, in run order (N in config order, then chunk index)."""
-    return [sim_path(sid, c["N"], c["index"]) for c in sweep_chunks(resolved, runs_per_job)]
+    """The simulation files of one sweep, in run order (resolution in config order, then chunk)."""
+    return [sim_path(sid, c["stem"]) for c in sweep_chunks(resolved, runs_per_job)]
+
+
+def figure_stem(fig: str, solver: str, default_solver: str) -> str:
+    """File stem of a figure: 'fig07' under the default solver, 'fig07_wave' under another."""
+    return fig if solver == default_solver else f"{fig}_{solver}"
 
 
 def analysis_path(sid: str, name: str) -> str:
     return f"{RESULTS}/analysis/{sid}/{name}"
 
 
-def figure_path(fig: str, ext: str = "png") -> str:
-    return f"{RESULTS}/figures/{fig}.{ext}"
+def figure_path(stem: str, ext: str = "png") -> str:
+    """results/figures/<stem>.<ext>, stem from figure_stem (a plain figure name for the default solver)."""
+    return f"{RESULTS}/figures/{stem}.{ext}"
 
 
 def run_key(k: int) -> str:

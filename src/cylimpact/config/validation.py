@@ -12,6 +12,7 @@ import math
 from cylimpact.config.cost import check_costs
 from cylimpact.config.errors import ConfigError, key
 from cylimpact.config.schema import check_schema, figure_needs
+from cylimpact.config.sweeps import figure_solvers, resolved_sweep
 
 # The load p1 = p0 exp(alpha t): the solver represents it exactly, but a growing load makes the
 # displacements grow with it while the clearance stays fixed, so the gap u2 - u1 - Delta is lost to
@@ -92,6 +93,34 @@ def _check_sweeps(cfg):
             dt = (g["b2"] - g["a1"]) / cfg["material"]["wave_speed"] / n_max
             check_load(alpha, sw["t_end_ms"], dt, f"'{where}.alpha'" if "alpha" in sw else "'load.alpha'",
                        f"'{where}.t_end_ms'")
+            if "wave" in figure_solvers(cfg, fig):
+                _check_wave(cfg, sw, where, g)
+
+
+def _is_multiple(x: float, unit: float, rtol: float = 1e-6) -> bool:
+    q = x / unit
+    return q >= 1.0 - rtol and abs(q - round(q)) <= rtol * max(1.0, q)
+
+
+def _check_wave(cfg, sw, where, g):
+    """The wave solver's grid must fit both walls, its step the series' sampling."""
+    res = resolved_sweep(cfg, sw, "wave")
+    h_key = f"'{where}.wave.h_um'" if "h_um" in sw.get("wave", {}) else "'numerics.wave.h_um'"
+    C = cfg["material"]["wave_speed"]
+    for h_um in res["h_um"]:
+        h = h_um * 1e-6
+        for name, (a, b) in (("b1 - a1", (g["a1"], g["b1"])), ("b2 - b1", (g["b1"], g["b2"]))):
+            if not _is_multiple(b - a, h):
+                raise ConfigError(f"config: {h_key} = {h_um} is not allowed for geometry '{sw['geometry']}': "
+                                  f"{name} = {b - a:g} m is not a whole number of cells of {h_um} um; "
+                                  "allowed: cell widths dividing both wall thicknesses")
+        if res["series"] and not _is_multiple(res["series"]["sample_dt_s"], h / C):
+            raise ConfigError(f"config: {h_key} = {h_um} is not allowed with '{where}.series': the wave solver's step "
+                              f"h/C = {h / C:.6g} s does not divide the series' sample interval "
+                              f"{res['series']['sample_dt_s']:.6g} s (every x the modal step at n); "
+                              "allowed: h such that the interval is a whole number of steps")
+        check_load(res["alpha"], res["t_end_ms"], h / C, "'load.alpha'" if "alpha" not in sw else f"'{where}.alpha'",
+                   f"'{where}.wave.t_end_ms'" if "t_end_ms" in sw.get("wave", {}) else f"'{where}.t_end_ms'")
 
 
 def validate_config(cfg: dict) -> dict:

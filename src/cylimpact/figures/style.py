@@ -13,7 +13,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from cylimpact.config.sweeps import sweep_chunks  # noqa: E402
+from cylimpact.config.sweeps import resolutions, sweep_chunks  # noqa: E402
 from cylimpact.io.analysis import read_dimension_curves, read_spectra  # noqa: E402
 from cylimpact.io.runs import read_sweep  # noqa: E402
 from cylimpact.io.atomic import atomic_path  # noqa: E402
@@ -40,15 +40,16 @@ class FigureContext:
     analysis: dict = field(default_factory=dict)
     provenance: dict = field(default_factory=dict)   # recorded in the PNG and PDF (io.provenance)
     runs_per_job: int | None = None  # given: each simulation file must hold the runs this layout puts there
+    solver: str = "modal"            # the solver of every sweep of this figure file
 
     def _files(self, sid):
-        """The sweep's simulation files in run order (N in config order, then chunk index), the
-        order the analysis tables' `run` column follows."""
-        order = {int(N): k for k, N in enumerate(self.sweeps[sid]["N"])}
+        """The sweep's simulation files in run order (resolution in config order, then chunk
+        index), the order the analysis tables' `run` column follows."""
+        order = {r["key"]: k for k, r in enumerate(resolutions(self.sweeps[sid]))}
 
         def key(f):
-            m = re.search(r"/N(\d+)_c(\d+)\.h5$", f)
-            return (order.get(int(m.group(1)), 10**9), int(m.group(2)))
+            m = re.search(r"/(N\d+|h\d+um)_c(\d+)\.h5$", f)
+            return (order.get(m.group(1), 10**9), int(m.group(2)))
 
         return sorted((f for f in self.files if f"results/sim/{sid}/" in f and f.endswith(".h5")), key=key)
 

@@ -134,8 +134,9 @@ def read_sweep(paths, spec: dict, series: bool = True, chunks: list | None = Non
 
 
 def write_timings(path, results: list[Run], chunk: dict) -> None:
-    """Per-run wall times of one simulate job (CSV: run, delta_e, N, n, wall_s, n_events, status)."""
-    lines = ["run,delta_e,N,n,wall_s,n_events,status"]
+    """Per-run wall times of one simulate job (CSV: run, delta_e, N, n, h_um, wall_s (s), n_events, status)."""
+    lines = ["run,delta_e,N,n,h_um,wall_s,n_events,status"]
     for k, (r, res) in enumerate(zip(chunk["runs"], results)):
-        lines.append(f"{k},{r['delta_e']!r},{r['N']},{r['n']},{res.wall_s:.6f},{len(res.events['time'])},{res.status}")
+        lines.append(f"{k},{r['delta_e']!r},{r.get('N', '')},{r.get('n', '')},{r.get('h_um', '')},{res.wall_s:.6f},"
+                     f"{len(res.events['time'])},{res.status}")
     write_text("\n".join(lines) + "\n", path)

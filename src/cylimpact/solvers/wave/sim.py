@@ -17,7 +17,7 @@ from cylimpact.solvers.wave.grid import Grid, build_grid
 from cylimpact.solvers.wave.series import DecimationFilter
 
 INTERFACE_MODES = {"contact": K.MODE_CONTACT, "welded": K.MODE_WELDED, "free": K.MODE_FREE}
-RETURN_CODES = {K.RC_DONE: "complete", K.RC_CHATTER: "chatter", K.RC_CAPACITY: "chatter",
+RETURN_CODES = {K.RC_DONE: "complete", K.RC_CHATTER: "chatter", K.RC_CAPACITY: "capacity",
                 K.RC_NONFINITE: "nonfinite"}
 
 
@@ -89,11 +89,19 @@ class WaveSim:
         return self.step * self.dt
 
     def advance(self, i_stop: int) -> str:
-        """Run to step i_stop (no-op if already there); 'complete', 'chatter' or 'nonfinite'."""
+        """Run to step i_stop (no-op if already there); 'complete', 'chatter', 'nonfinite', or
+        'capacity' (the event table is full: grow_events() and advance again to go on)."""
         rc = K.run_steps(self.P, self.Q, self.R, self.tagP, self.tagQ, self.oc, self.sn, self.cst,
                          self.icst, self.fs, self.is_, int(i_stop), self.ev, self.taps, self.hist,
                          self.qcodes, self.out)
         return RETURN_CODES[rc]
+
+    def grow_events(self, capacity: int) -> None:
+        """Make room for `capacity` events (the recorded rows are kept)."""
+        if capacity + 2 > self.ev.shape[0]:
+            ev = np.zeros((capacity + 2, K.N_EV))
+            ev[:self.ev.shape[0]] = self.ev
+            self.ev = ev
 
     # ------------------------------------------------------------------ state access
     @property

@@ -58,6 +58,21 @@ def _events(ev: np.ndarray) -> dict:
     return out
 
 
+INITIAL_EVENT_ROWS = 1 << 16   # the event table starts here and doubles as needed, up to the cap
+
+
+def _advance_growing(sim: WaveSim, i_stop: int, cap: int) -> str:
+    """sim.advance(i_stop), doubling the event table whenever it fills, up to `cap` rows; a full
+    table at the cap is the chatter stop."""
+    status = sim.advance(i_stop)
+    while status == "capacity":
+        if sim.ev.shape[0] - 2 >= cap:
+            return "chatter"
+        sim.grow_events(min(cap, 2 * (sim.ev.shape[0] - 2)))
+        status = sim.advance(i_stop)
+    return status
+
+
 def solve(case: Case, numerics, interface: str = "contact") -> Run:
     """Simulate `case` with the wave solver (numerics: WaveNumerics).
 
@@ -72,14 +87,14 @@ def solve(case: Case, numerics, interface: str = "contact") -> Run:
     i0, i1, n_samp = _sample_range(series, dt, i_end)
     fir = design(series.every, dt)
     rate = int(numerics.max_events_per_ms)
+    cap = rate * (int(np.ceil(case.t_end_s * 1e3)) + 1) + 2     # the chatter cap bounds the table
     sim = WaveSim(case, h, rate, interface, record_until=i_end * dt * (1 + 1e-12),
-                  event_capacity=rate * (int(np.ceil(case.t_end_s * 1e3)) + 1) + 2, fir=fir,
-                  samples=(i0, n_samp), quantities=qs)
-    status = sim.advance(i_end)
+                  event_capacity=min(cap, INITIAL_EVENT_ROWS), fir=fir, samples=(i0, n_samp), quantities=qs)
+    status = _advance_growing(sim, i_end, cap)
     t_stop = i_end * dt if status == "complete" else sim.time
     energy_end = sim.energy()
     if status == "complete" and n_samp:
-        status = sim.advance(max(i_end, i1 + fir.half + 1))   # the FIR's second half past t1
+        status = _advance_growing(sim, max(i_end, i1 + fir.half + 1), cap)   # the FIR's second half past t1
     if status == "chatter":
         t_stop = float(sim.ev[sim.n_events - 1, K.E_T])
         warnings.warn(f"more than {rate} events within 1 ms before t = {t_stop:.6g} s (delta_e = "

@@ -98,7 +98,8 @@ def test_ci_config_is_reduced():
     ci = load_config(ROOT / "config" / "ci.yaml")
     from cylimpact.config import all_sweeps
     sweeps = all_sweeps(ci)
-    assert max(N for s in sweeps.values() for N in s["N"]) <= 40
+    assert max(N for s in sweeps.values() if s["solver"] == "modal" for N in s["N"]) <= 40
+    assert min(h for s in sweeps.values() if s["solver"] == "wave" for h in s["h_um"]) >= 1000
     assert max(s["t_end_ms"] for s in sweeps.values()) <= 250
     assert ci["analysis"]["dimension_points"] <= 50_000
 

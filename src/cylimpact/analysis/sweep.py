@@ -42,17 +42,8 @@ def contacts(events: dict):
 
 
 def run_id(run) -> dict:
-    """The columns that identify a run in every analysis table: delta_e (m^3/N), the modal
-    solver's N, n, detection (empty for the wave solver), the solver, and the wave solver's cell
-    width h_um (um; empty for the modal solver)."""
-    p = run.params
-    wave = p.get("solver", "modal") == "wave"
-    return {"delta_e": float(p["delta_e"]),
-            "N": np.nan if wave else int(p["N"]), "n": np.nan if wave else int(p["n"]),
-            "detection": "" if wave else str(p["detection"]),
-            "solver": str(p.get("solver", "modal")),
-            "h_um": int(round(float(p["h_m"]) * 1e6)) if wave else np.nan}
-
+    """The columns that identify a run in every analysis table (solvers.base.Run.identity)."""
+    return run.identity()
 
 
 def energy_audit(run: dict) -> dict:

@@ -95,6 +95,8 @@ class SolverCost:
     event_us: dict = field(default_factory=dict)   # {N: us per event, measured upper bound}
     model_doubles_per_N2: float = 8.0
     run_overhead_s: float = 0.01
+    # events per ms a run can reach (None: only the chatter cap bounds it)
+    event_rate_per_ms: callable = None
     eigen_s_per_N2: float = 1.5e-6
     eigen_doubles_per_N2: float = 6.0
 
@@ -123,9 +125,13 @@ SOLVERS = {
                   2000: 25000}),
     # the wave solver: 0.6-1.0 ns per cell-step (cells = (b2 - a1)/h, dt = h/C), ~90 ns per step
     # besides (boundaries, interface, FIR outputs), events O(1) each (benchmarks/bench_wave.py)
+    # The continuum chatters: every impact leaves fronts that never decay, so the event rate grows
+    # as the grid refines; measured peaks over 1 ms are 2900/ms at h = 0.2 mm and 830/ms at 1 mm
+    # (Delta_e = 0 ... 1), i.e. below 600/(h/mm) events/ms: the bound takes 1000/(h/mm).
     "wave": SolverCost("wave", _wave_dt, _wave_cells, step_ns_per_unit=1.2, step_overhead_ns=150.0,
                        event_us={1: 1.0, 10**6: 1.0}, model_doubles_per_N2=0.0, eigen_s_per_N2=0.0,
-                       eigen_doubles_per_N2=0.0),
+                       eigen_doubles_per_N2=0.0,
+                       event_rate_per_ms=lambda res, run: 1000.0 / (run["h_um"] * 1e-3)),
 }
 
 
@@ -178,6 +184,8 @@ def run_cost(resolved: dict, run: dict) -> RunCost:
     else:
         samples, q = 0.0, 0
     events = float(event_cap(resolved)) if sc.event_us else 0.0
+    if sc.event_rate_per_ms is not None:
+        events = min(events, sc.event_rate_per_ms(resolved, run) * (resolved["t_end_ms"] + 1))
     units = sc.units(resolved, run)
     sample_ns = sc.step_ns_per_unit * units * q / every
     step_s = steps * (sc.step_ns_per_unit * units + sc.step_overhead_ns + sample_ns) * 1e-9

@@ -20,7 +20,7 @@ def write_spectra(path, spec_arrays: dict, runs: list, t_cut_s: float, window: s
                         "amplitude_unit": "same as the series (Ue: m^3/N, P2e: 1), single-sided, window-corrected"})
         for (k, q), (freq, amp) in spec_arrays.items():
             g = f.require_group(f"runs/{k:04d}")
-            g.attrs.update({key: runs[k].params[key] for key in ("delta_e", "N", "n", "detection")})
+            g.attrs.update({key: v for key, v in runs[k].identity().items() if v == v})   # NaN: not this solver's
             if starts is not None and k in starts:
                 g.attrs["t_start_s"] = float(starts[k])
             gq = g.create_group(q)

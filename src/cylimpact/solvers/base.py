@@ -44,6 +44,19 @@ class Run:
     wall_s: float = 0.0
     n_steps: int = 0
 
+    def identity(self) -> dict:
+        """The parameters that identify this run in every analysis table: delta_e (m^3/N), the
+        modal solver's N, n, detection (NaN / '' for the wave solver), the solver, and the wave
+        solver's cell width h_um (um; NaN for the modal solver)."""
+        p = self.params
+        wave = p.get("solver", "modal") == "wave"
+        nan = float("nan")
+        return {"delta_e": float(p["delta_e"]),
+                "N": nan if wave else int(p["N"]), "n": nan if wave else int(p["n"]),
+                "detection": "" if wave else str(p["detection"]),
+                "solver": str(p.get("solver", "modal")),
+                "h_um": int(round(float(p["h_m"]) * 1e6)) if wave else nan}
+
     def outcome(self) -> dict:
         """The outcome attributes (OUTCOME_KEYS) as stored in a run file."""
         return {"status": self.status, "t_stop_s": self.t_stop, "wall_s": self.wall_s,

@@ -82,7 +82,8 @@ def test_schema_doc_says_how_to_find_a_run():
     assert "results/index.csv" in text and "python -m cylimpact find --figure fig02 --label c" in text
 
 
-@pytest.mark.parametrize("crit,n", [({"figure": "fig04"}, 4), ({"figure": "fig04", "N": 2}, 1), ({"delta_e": 0.5}, 5)])
+@pytest.mark.parametrize("crit,n", [({"figure": "fig04"}, 5), ({"figure": "fig04", "N": 2}, 1), ({"delta_e": 0.5}, 7),
+                                    ({"figure": "fig04", "solver": "wave"}, 1), ({"delta_e": 0.5, "solver": "modal"}, 5)])
 def test_index_rows_match(crit, n):
     from cylimpact.config.index import matches
 

@@ -8,6 +8,8 @@ test (cylimpact.solvers.wave.sim.WaveSim) and read its raw state.
 from __future__ import annotations
 
 import numpy as np
+
+from cylimpact.solvers.wave.spectrum import eigenvalue_near, one_step_operator  # noqa: F401  (used by the tests)
 import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 from scipy.optimize import brentq
@@ -56,40 +58,6 @@ def first_frequency(a, b):
     d = determinant(k, a, b, BETA_MODES)
     i = np.flatnonzero(np.sign(d[1:]) != np.sign(d[:-1]))[0]
     return brentq(lambda x: determinant(x, a, b, BETA_MODES), k[i], k[i + 1], xtol=1e-14) * C / (2 * np.pi)
-
-
-def one_step_operator(make_sim):
-    """Sparse matrix of the homogeneous one-step map x -> step(x) - step(0) in cell order
-    (x = (P, Q, R) stacked), assembled column by column from the kernel."""
-    def step(x):
-        s = make_sim()
-        s.set_field(x.reshape(3, -1))
-        s.advance(1)
-        return s.field().ravel()
-
-    n = 3 * make_sim().grid.n_cells
-    b = step(np.zeros(n))
-    rows, cols, vals = [], [], []
-    e = np.zeros(n)
-    for k in range(n):
-        e[k] = 1.0
-        y = step(e) - b
-        e[k] = 0.0
-        nz = np.flatnonzero(y)
-        rows.extend(nz)
-        cols.extend([k] * len(nz))
-        vals.extend(y[nz])
-    return sp.csc_matrix((vals, (rows, cols)), shape=(n, n))
-
-
-def eigenvalue_near(A, sigma, iterations=6, seed=1):
-    """Eigenvalue of A nearest sigma by shifted inverse iteration (Rayleigh quotient)."""
-    lu = sla.splu((A - sigma * sp.identity(A.shape[0], format="csc")).tocsc())
-    x = np.random.default_rng(seed).standard_normal(A.shape[0]).astype(complex)
-    for _ in range(iterations):
-        x = lu.solve(x)
-        x /= np.linalg.norm(x)
-    return np.vdot(x, A @ x)
 
 
 def face_trace(sim, t_end, sample_dt):

@@ -1,6 +1,6 @@
 # The reproduction report: claims.csv and report.md (plus `snakemake --report` for the HTML report).
 
-TARGETS.append(["results/report/report.md", "results/report/claims.csv"])
+TARGETS.append(["results/report/report.md", "results/report/claims.csv", "results/report/low_frequency_energy.png"])
 
 # Tables of `snakemake benchmarks` the report shows when they exist (title -> CSV). The ones that
 # exist are inputs, so running the benchmarks reruns the report: report.md never shows counts
@@ -27,11 +27,16 @@ rule report:
         figures=lambda wc: expand("results/figures/{stem}.png", stem=sorted(FIGURE_STEMS)),
         code=code_inputs("workflow/scripts/report.py"),
         benchmarks=lambda wc: [p for p in BENCHMARK_TABLES.values() if os.path.exists(p)],
+        # the long runs' series (low-frequency energy) and the runs of Figs 2 and 8 (cluster rule)
+        runs=lambda wc: sorted({f for stem, (fig, _) in FIGURE_STEMS.items() if fig in ("fig02", "fig08", "fig14")
+                                for sid in figure_sweeps(stem) for f in sim_files(sid)}),
     output:
         md="results/report/report.md",
         csv=report("results/report/claims.csv", category="Reproduction report", labels={"table": "claims"}),
+        energy="results/report/low_frequency_energy.png",
     params:
         config=config,
+        solvers=config["numerics"]["solvers"],
         config_hash=CONFIG_HASH,
         benchmark_tables=BENCHMARK_TABLES,
     log:

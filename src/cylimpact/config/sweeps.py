@@ -76,23 +76,30 @@ def _resolved_modal(cfg: dict, sweep: dict) -> dict:
     return out
 
 
-def _resolved_wave(cfg: dict, sweep: dict) -> dict:
-    """The wave solver's form of a sweep entry: its resolution (h_um) and cap from the entry's
-    `wave:` block or numerics.wave; the series keep the modal entry's sample interval, every
-    `every` modal steps at the entry's (first) n, so both methods are sampled alike."""
+def wave_settings(cfg: dict, sweep: dict) -> dict:
+    """The wave solver's settings of a sweep entry (no clearance expanded): h_um (list),
+    max_events_per_ms and t_end_ms from the entry's `wave:` block or numerics.wave, and the series
+    (or None), which keep the modal entry's sample interval (every `every` modal steps at the
+    entry's first n), so that both methods are sampled alike."""
     num, w = cfg["numerics"], sweep.get("wave", {})
     t_end = w.get("t_end_ms", sweep["t_end_ms"])
-    out = {"solver": "wave", **_common(cfg, sweep),
-           "h_um": _as_list(w.get("h_um", num["wave"]["h_um"])),
+    out = {"h_um": _as_list(w.get("h_um", num["wave"]["h_um"])),
            "max_events_per_ms": w.get("max_events_per_ms", num["wave"]["max_events_per_ms"]),
            "t_end_ms": t_end, "series": None}
     if sweep.get("series"):
         s = sweep["series"]
         n0 = _as_list(sweep.get("n", num["n"]))[0]
-        dt = s.get("every", 1) * modal_step_s(out["radii"], out["material"], n0)
+        dt = s.get("every", 1) * modal_step_s(cfg["geometries"][sweep["geometry"]], cfg["material"], n0)
         out["series"] = {"quantities": list(s["quantities"]), "t0_ms": s.get("t0_ms", 0.0),
                          "t1_ms": min(s.get("t1_ms", sweep["t_end_ms"]), t_end), "sample_dt_s": float(f"{dt:.12g}")}
     return out
+
+
+def _resolved_wave(cfg: dict, sweep: dict) -> dict:
+    """The wave solver's form of a sweep entry (wave_settings, and the common parts)."""
+    w = wave_settings(cfg, sweep)
+    return {"solver": "wave", **_common(cfg, sweep), "h_um": w["h_um"], "max_events_per_ms": w["max_events_per_ms"],
+            "t_end_ms": w["t_end_ms"], "series": w["series"]}
 
 
 def resolved_sweep(cfg: dict, sweep: dict, solver: str = DEFAULT_SOLVER) -> dict:

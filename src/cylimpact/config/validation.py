@@ -12,7 +12,7 @@ import math
 from cylimpact.config.cost import check_costs
 from cylimpact.config.errors import ConfigError, key
 from cylimpact.config.schema import check_schema, figure_needs
-from cylimpact.config.sweeps import figure_solvers, resolved_sweep
+from cylimpact.config.sweeps import figure_solvers, wave_settings
 
 # The load p1 = p0 exp(alpha t): the solver represents it exactly, but a growing load makes the
 # displacements grow with it while the clearance stays fixed, so the gap u2 - u1 - Delta is lost to
@@ -104,7 +104,8 @@ def _is_multiple(x: float, unit: float, rtol: float = 1e-6) -> bool:
 
 def _check_wave(cfg, sw, where, g):
     """The wave solver's grid must fit both walls, its step the series' sampling."""
-    res = resolved_sweep(cfg, sw, "wave")
+    res = wave_settings(cfg, sw)
+    alpha = sw.get("alpha", cfg["load"]["alpha"])
     h_key = f"'{where}.wave.h_um'" if "h_um" in sw.get("wave", {}) else "'numerics.wave.h_um'"
     C = cfg["material"]["wave_speed"]
     for h_um in res["h_um"]:
@@ -119,7 +120,7 @@ def _check_wave(cfg, sw, where, g):
                               f"h/C = {h / C:.6g} s does not divide the series' sample interval "
                               f"{res['series']['sample_dt_s']:.6g} s (every x the modal step at n); "
                               "allowed: h such that the interval is a whole number of steps")
-        check_load(res["alpha"], res["t_end_ms"], h / C, "'load.alpha'" if "alpha" not in sw else f"'{where}.alpha'",
+        check_load(alpha, res["t_end_ms"], h / C, "'load.alpha'" if "alpha" not in sw else f"'{where}.alpha'",
                    f"'{where}.wave.t_end_ms'" if "t_end_ms" in sw.get("wave", {}) else f"'{where}.t_end_ms'")
 
 

@@ -29,8 +29,12 @@ def _row(cid, claim, paper, ours, unit, tol, source, note="", rel=False, verdict
             verdict = "agrees" if diff <= tol else "disagrees"
     tol_s = "" if tol is None else (f"{tol:.0%} rel" if rel else f"± {tol:g}")
     fmt = lambda v: "" if v is None else (f"{v:.4g}" if isinstance(v, (float, np.floating)) else str(v))
+    num = float(ours) if isinstance(ours, (int, float, np.integer, np.floating)) and not isinstance(ours, bool) else np.nan
     return {"id": cid, "claim": claim, "paper_value": fmt(paper), "our_value": fmt(ours), "unit": unit,
-            "tolerance": tol_s, "verdict": verdict, "source": source, "note": note}
+            "tolerance": tol_s, "verdict": verdict, "source": source, "note": note,
+            # kept for comparing two methods (report.build.compare_methods); not written to claims.csv
+            "value_num": num, "tol_num": np.nan if tol is None else float(tol), "tol_rel": bool(rel),
+            "paper_num": float(paper) if isinstance(paper, (int, float, np.integer, np.floating)) else np.nan}
 
 
 def frequency_claims(radii: dict, material: dict) -> list:
@@ -152,15 +156,41 @@ def cluster_claims(fig2_counts, fig2_clusters, fig4_counts: list) -> list:
         rows.append(_row("C2", "Fig 2(c): sub-impacts in the 21st cluster", 15, n21, "sub-impacts", 3,
                          "Fig 2(c) sweep (clusters.csv)"))
     for label, df in fig4_counts:
-        by = "N" if df.N.nunique() > 1 else "n"
-        d = df[df[by] >= (50 if by == "N" else 10)]
+        by = varied_resolution(df)
+        if by is None:
+            continue
+        lo = RESOLUTION_FLOOR[by]
+        d = df[df[by] >= lo] if by != "h_um" else df
         if len(d) >= 2:
             cv = lambda s: float(s.std() / s.mean()) if s.mean() else np.nan
-            rows.append(_row(f"C3{label}", f"N_c nearly independent of {by} while N_i is not ({label}; CV over "
-                             f"{by} >= {50 if by == 'N' else 10})", None, f"CV(N_c) = {cv(d.N_c):.2f}, CV(N_i) = {cv(d.N_i):.2f}",
+            over = f"{by} >= {lo}" if by != "h_um" else "all h"
+            rows.append(_row(f"C3{label}" if by != "h_um" else "C3h",
+                             f"N_c nearly independent of {RESOLUTION_NAME[by]} while N_i is not ({label}; CV over {over})",
+                             None, f"CV(N_c) = {cv(d.N_c):.2f}, CV(N_i) = {cv(d.N_i):.2f}",
                              "1", None, "Fig 4 sweeps (counts.csv)",
                              verdict="agrees" if cv(d.N_c) < 0.5 * cv(d.N_i) else "disagrees"))
     return rows
+
+
+#: the resolution columns of the analysis tables, what they mean, and the smallest value of the
+#: modal N/n studies counted in C3 (the first few modes or steps are far from converged)
+RESOLUTION_NAME = {"N": "N (modes per cylinder)", "n": "n (steps per transit)", "h_um": "h (cell width)"}
+RESOLUTION_FLOOR = {"N": 50, "n": 10, "h_um": 0}
+
+
+def varied_resolution(df: pd.DataFrame) -> str | None:
+    """The resolution column a sweep's table varies ('N', 'n' or 'h_um'), or None."""
+    for col in ("N", "n", "h_um"):
+        if col in df and df[col].notna().any() and df[col].nunique() > 1:
+            return col
+    return None
+
+
+def finest(df: pd.DataFrame) -> pd.DataFrame:
+    """The rows at the finest resolution of a table: the largest N (modal) or smallest h (wave)."""
+    if "h_um" in df and df.h_um.notna().any():
+        return df[df.h_um == df.h_um.min()]
+    return df[df.N == df.N.max()]
 
 
 def _dimension_note(r) -> str:
@@ -229,7 +259,7 @@ def sweep_claims(fig5_counts, fig7_peaks, fig2_all_counts) -> list:
         rows.append(_row("C4", "more than 100 impacts in each case of Fig 2", 100, n_min, "impacts (min over panels)",
                          None, "Fig 2 sweeps (counts.csv)", verdict="agrees" if n_min > 100 else "disagrees"))
     if fig5_counts is not None and not fig5_counts.empty:
-        c = fig5_counts[fig5_counts.N == fig5_counts.N.max()]
+        c = finest(fig5_counts)
         hi = c[c.delta_e >= 1.8]
         ratio = float((hi.N_c / hi.N_i.clip(lower=1)).mean()) if len(hi) else np.nan
         rows.append(_row("C5", "N_c almost equal to N_i after De = 1.8 (mean N_c/N_i)", 1.0, ratio, "1", 0.2,
@@ -241,11 +271,15 @@ def sweep_claims(fig5_counts, fig7_peaks, fig2_all_counts) -> list:
                          "the paper attributes the jump to cluster splitting and its counting rule",
                          verdict="agrees" if before and after / before > 1.2 else "disagrees"))
     if fig7_peaks is not None and not fig7_peaks.empty:
-        p = fig7_peaks[fig7_peaks.quantity == "Ue2"].groupby("N").noise_floor.first()
-        note = ", ".join(f"N={int(k)}: {v:.2e}" for k, v in p.items())
+        u = fig7_peaks[fig7_peaks.quantity == "Ue2"]
+        by = varied_resolution(u) or "N"
+        # from the coarsest to the finest resolution: N ascending, h descending
+        p = u.groupby(by).noise_floor.first().sort_index(ascending=(by != "h_um"))
+        unit = " um" if by == "h_um" else ""
+        note = ", ".join(f"{by}={int(k)}{unit}: {v:.2e}" for k, v in p.items())
         ok = len(p) >= 2 and p.iloc[-1] < p.iloc[0]
-        rows.append(_row("C6", "white-noise floor above 3 kHz falls as N grows (none at N = 200)", None,
-                         f"floor ratio N_max/N_min = {p.iloc[-1] / p.iloc[0]:.2f}" if len(p) >= 2 else None,
+        rows.append(_row("C6", "white-noise floor above 3 kHz falls as the resolution grows (none at N = 200)", None,
+                         f"floor ratio finest/coarsest = {p.iloc[-1] / p.iloc[0]:.2f}" if len(p) >= 2 else None,
                          "m^3/N", None, "Fig 7 sweep (peaks.csv)", note,
                          verdict="agrees" if ok else "disagrees"))
     return rows
@@ -301,9 +335,10 @@ def energy_table(tables: list) -> pd.DataFrame:
     for fig, label, df in tables:
         if "energy_last_J_per_m" not in df:
             continue
-        d = df.drop_duplicates(subset=[c for c in ("delta_e", "N", "n", "detection") if c in df])
+        d = df.drop_duplicates(subset=[c for c in ("delta_e", "N", "n", "detection", "h_um") if c in df])
         drift = d.energy_last_J_per_m - d.energy_first_J_per_m
-        rows.append({"figure": fig, "sweep": label, "runs": len(d), "detection": ",".join(sorted(set(d.detection))),
+        det = sorted({str(x) for x in d.detection.fillna("") if str(x)}) if "detection" in d else []
+        rows.append({"figure": fig, "sweep": label, "runs": len(d), "detection": ",".join(det) or "–",
                      "E_first_mean_J_per_m": float(d.energy_first_J_per_m.mean()),
                      "drift_min_J_per_m": float(drift.min()), "drift_max_J_per_m": float(drift.max()),
                      "runaway": bool((drift > 1.0).any())})
@@ -320,7 +355,9 @@ def cluster_rule_sensitivity(runs: list, t_ref: float, fractions=(0.02, 0.05, 0.
         ti, ts, pk = contacts(run.events)
         t1 = float(run.t_stop) + 1e-12
         df = cluster_count_vs_parameter(ti, ts, np.nan_to_num(pk), (0.0, t1), t_ref, fractions)
-        cols[f"De={float(run.params['delta_e']):g}, N={int(run.params['N'])}"] = df.n_clusters.to_numpy()
+        ident = run.identity()
+        res = f"h={ident['h_um']}um" if ident["solver"] == "wave" else f"N={ident['N']}"
+        cols[f"De={ident['delta_e']:g}, {res}"] = df.n_clusters.to_numpy()
     return pd.DataFrame({"gap_fraction": list(fractions), **cols})
 
 

@@ -76,23 +76,22 @@ def reference(tiny_tree):
     return tiny_tree
 
 
-def test_two_ci_config_runs_are_bit_identical(tmp_path):
-    """Two complete runs of config/ci.yaml (every figure and the report) give the same datasets
-    (every HDF5 dataset and attribute, every CSV), wall times and version attributes aside."""
-    outs, sums = [], []
-    for name in ("first", "second"):
-        wf = copy_workflow(tmp_path / name)
-        proc = run_snakemake(wf, "--cores", "2", "--configfile", "config/ci.yaml", timeout=600)
-        assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
-        outs.append(_outputs(wf))
-        sums.append(_checksums(wf))
-    a, b = outs
+def test_two_clean_runs_are_bit_identical(reference, tmp_path):
+    """Two complete runs of the tiny configuration (every rule: eigen-tables, both solvers'
+    simulations, counts, spectra, dimensions, figures, report, index) from empty trees give the same
+    datasets (every HDF5 dataset and attribute, every CSV), version attributes aside.  The session's
+    built tree is the first run (conftest.tiny_tree); .ci/run builds config/ci.yaml end to end."""
+    wf = _workflow(tmp_path / "second", _tiny_config())
+    _run(wf)
+    a, b = _outputs(reference.wf), _outputs(wf)
     assert sorted(a) == sorted(b)
-    assert sum(k.endswith(".h5") for k in a) > 20 and any(k.endswith("claims.csv") for k in a)
+    assert sum(k.endswith(".h5") for k in a) > 10 and any(k.endswith("claims.csv") for k in a)
+    assert any("/h1000um_c" in k for k in a)                       # the wave solver's runs are compared too
     for key in a:
         assert a[key] == b[key], key
     # issue #14 (9): a checksum comparison of the two trees finds no difference either (no wall times inside)
-    assert sums[0] == sums[1], [k for k in sums[0] if sums[0][k] != sums[1].get(k)]
+    sa, sb = _checksums(reference.wf), _checksums(wf)
+    assert sa == sb, [k for k in sa if sa[k] != sb.get(k)]
 
 
 def _start(wf):

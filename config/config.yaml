@@ -49,9 +49,9 @@ figures:
   fig05:
     title: N_c and N_i against De
     sweeps:
-      - {label: coarse, geometry: main, delta_e: {start: 0.0, stop: 3.0, num: 301}, N: [50, 200], t_end_ms: 20, wave: {h_um: [1000, 400]}}
-      - {label: zoom1, geometry: main, delta_e: {start: 0.60, stop: 0.61, num: 51}, t_end_ms: 20, wave: {h_um: 400}}
-      - {label: zoom2, geometry: main, delta_e: {start: 1.90, stop: 1.91, num: 51}, t_end_ms: 20, wave: {h_um: 400}}
+      - {label: coarse, geometry: main, delta_e: {start: 0.0, stop: 3.0, num: 301}, N: [50, 200], t_end_ms: 20, wave: {h_um: 1000}}
+      - {label: zoom1, geometry: main, delta_e: {start: 0.60, stop: 0.61, num: 51}, t_end_ms: 20, wave: {h_um: 1000}}
+      - {label: zoom2, geometry: main, delta_e: {start: 1.90, stop: 1.91, num: 51}, t_end_ms: 20, wave: {h_um: 1000}}
   fig06:
     title: P2e for N = 1, 2, 200 at De = 0.1
     sweeps:

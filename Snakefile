@@ -72,6 +72,7 @@ localrules:
 include: "workflow/rules/eigen.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/analysis.smk"
+include: "workflow/rules/chaos.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/report.smk"
 include: "workflow/rules/index.smk"

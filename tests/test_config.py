@@ -79,6 +79,19 @@ BAD = {
     "range-stop-below-start": (_set(["figures", "fig05", "sweeps", 1, "delta_e"], {"start": 0.61, "stop": 0.60, "num": 3}),
                                ["figures.fig05.sweeps.1.delta_e", "stop = 0.6", "start = 0.61"]),
     "bad-figure-name": (lambda c: c["figures"].__setitem__("figure2", c["figures"]["fig02"]), ["figures", "figure2"]),
+    # the chaos stage (analysis.chaos)
+    "chaos-renorm-negative": (_set(["analysis", "chaos", "t_renorm_ms"], -0.2), ["analysis.chaos.t_renorm_ms", "-0.2"]),
+    "chaos-d0-zero": (_set(["analysis", "chaos", "d0"], 0.0), ["analysis.chaos.d0", "0.0"]),
+    "chaos-K-above-1": (_set(["analysis", "chaos", "K_chaotic"], 1.5), ["analysis.chaos.K_chaotic", "1.5"]),
+    "chaos-K-order": (_set(["analysis", "chaos", "K_regular"], 0.9), ["analysis.chaos.K_regular", "0.9", "K_chaotic"]),
+    "chaos-one-batch": (_set(["analysis", "chaos", "n_batches"], 1), ["analysis.chaos.n_batches", "1"]),
+    "chaos-unknown-input": (_set(["analysis", "chaos", "zero_one_input"], "spectrum"),
+                            ["analysis.chaos.zero_one_input", "spectrum"]),
+    "chaos-unknown-key": (_set(["analysis", "chaos", "t_skip_ms"], 5.0), ["analysis.chaos", "t_skip_ms"]),
+    "chaos-missing-key": (_del(["analysis", "chaos", "seed"]), ["analysis.chaos", "seed"]),
+    "chaos-window-too-short": (_set(["figures", "fig15", "sweeps", 0, "t_end_ms"], 8.0),
+                               ["analysis.chaos.t_renorm_ms", "figures.fig15.sweeps.0.t_end_ms", "8.0"]),
+    "fig15-bad-option": (_set(["figures", "fig15", "options"], {"max_points": 0}), ["figures.fig15.options.max_points", "0"]),
 }
 
 
@@ -91,7 +104,7 @@ def _bad_config(name):
 @pytest.mark.parametrize("name", ["config.yaml", "ci.yaml"])
 def test_shipped_configs_validate(name):
     cfg = load_config(ROOT / "config" / name)
-    assert set(cfg["figures"]) == {f"fig{i:02d}" for i in range(2, 15)}
+    assert set(cfg["figures"]) == {f"fig{i:02d}" for i in range(2, 16)}     # the paper's 2-14, and fig15
 
 
 def test_ci_config_is_reduced():

@@ -252,6 +252,58 @@ def sweep_reader_cost(resolved: dict, runs_per_job: int, rule: str, analysis: di
 REPORT_COST = Estimate(2000.0, 120.0, "the report", "the report")
 
 
+# ----------------------------------------------------------------------------- the chaos stage
+
+CHAOS_RENORM_US = 60.0       # per renormalisation (or postponement step): two segment restarts, the norm
+
+
+def chaos_window_ms(resolved: dict, settings: dict) -> float:
+    """End (ms) of a run's Lyapunov twins: min(t_end_ms, analysis.chaos.t_max_ms)."""
+    return min(float(resolved["t_end_ms"]), float(settings["t_max_ms"]))
+
+
+def chaos_run_cost(resolved: dict, run: dict, settings: dict) -> RunCost:
+    """One run of the chaos stage: two trajectories (reference and copy) to the window's end, no
+    series, plus the restarts at every renormalisation (bounded by 11 per interval: the driver's
+    postponement steps)."""
+    short = {**resolved, "t_end_ms": chaos_window_ms(resolved, settings), "series": None}
+    one = run_cost(short, run)
+    renorms = short["t_end_ms"] / float(settings["t_renorm_ms"])
+    extra = 2 * renorms * CHAOS_RENORM_US * 1e-6
+    return RunCost(2 * one.steps, 2 * one.events, 0.0, 0, 2 * one.seconds + extra, 2 * one.step_seconds,
+                   2 * one.event_seconds)
+
+
+def chaos_chunk_cost(resolved: dict, chunk: dict, settings: dict) -> Estimate:
+    """One chaos job (a chunk of runs): the model, the largest run's two trajectories and its
+    reference events (the chatter cap), the stored series of the chunk when it is read (K of the
+    series), the kept curves of every run."""
+    sc = solver_cost(resolved)
+    N = int(chunk.get("N", 0))
+    costs = [chaos_run_cost(resolved, r, settings) for r in chunk["runs"]]
+    model = sc.model_doubles_per_N2 * N * N * DOUBLE
+    events = max((c.events / 2 for c in costs), default=0.0) * EVENT_COLUMNS * DOUBLE
+    kept = sum(c.events / 2 for c in costs) * 2 * DOUBLE
+    series = sum(run_cost(resolved, r).series_bytes for r in chunk["runs"]) if resolved.get("series") else 0.0
+    mem = BASE_MB + (model + 2 * events + kept + 2 * series) / MB
+    secs = sum(c.seconds for c in costs) + (eigen_cost(N, resolved).seconds * 0.05 if N else 0.0)
+    at = f"N = {N}" if N else f"h = {chunk.get('h_um')} um"
+    what = f"{len(costs)} twins to {chaos_window_ms(resolved, settings):g} ms at {at}"
+    return Estimate(mem, secs, what, what)
+
+
+def chaos_merge_cost(resolved: dict, runs_per_job: int, settings: dict) -> Estimate:
+    """Joining a sweep's chaos chunks: every run's curves (5 arrays per renormalisation, 2 per
+    impact; impacts bounded by the chatter cap), held about three times while the files are written."""
+    runs = [r for c in sweep_chunks(resolved, runs_per_job) for r in c["runs"]]
+    t_b = chaos_window_ms(resolved, settings)
+    per = 5 * t_b / float(settings["t_renorm_ms"])
+    events = sum(chaos_run_cost(resolved, r, settings).events / 2 for r in runs)
+    mem = BASE_MB + 3 * (len(runs) * per + 2 * events) * DOUBLE / MB
+    what = f"{len(runs)} runs' chaos curves"
+    return Estimate(mem, 2.0 + 5e-3 * len(runs), what, what)
+
+
 # ----------------------------------------------------------------------------- the whole plan
 
 def _sweep_key(fig, i, sw, name):
@@ -342,6 +394,18 @@ def check_costs(cfg: dict) -> None:
                 for rule in {"counts", "spectra", "dimension"} & set(needs[fig]):
                     est = sweep_reader_cost(res, rpj, rule, cfg["analysis"])
                     _check_reader(est, max_mb, max_s, lim, fig, i, sw, f"the {rule} job of sweep {sid}")
+                if "chaos" in needs[fig]:
+                    for ch in sweep_chunks(res, rpj):
+                        est = chaos_chunk_cost(res, ch, cfg["analysis"]["chaos"])
+                        job = f"the chaos job of {sim_path(sid, ch['stem'])} ({len(ch['runs'])} runs)"
+                        if est.mem_mb > max_mb:
+                            _reject("analysis.chaos.t_max_ms", cfg["analysis"]["chaos"]["t_max_ms"], job,
+                                    f"{_fmt_mb(est.mem_mb)} ({est.mem_what})", "max_mem_mb", lim["max_mem_mb"],
+                                    _MEM_HINT)
+                        if est.seconds > max_s:
+                            _reject("analysis.chaos.t_max_ms", cfg["analysis"]["chaos"]["t_max_ms"], job,
+                                    f"{_fmt_s(est.seconds)} ({est.time_what})", "max_job_hours",
+                                    lim["max_job_hours"], "lower analysis.chaos.t_max_ms, N or runs_per_job")
             if "series" in needs[fig]:
                 est = sweep_reader_cost(res, rpj, "figure", cfg["analysis"])
                 fig_mem += est.mem_mb - FIGURE_BASE_MB
@@ -427,6 +491,14 @@ class JobCosts:
 
     def reader(self, resolved: dict, sid: str, rule: str) -> Estimate:
         return self._memo((rule, sid), lambda: sweep_reader_cost(resolved, self.rpj, rule, self.cfg["analysis"]))
+
+    def chaos_chunk(self, resolved: dict, chunk: dict, sid: str) -> Estimate:
+        return self._memo(("chaos", sid, chunk["stem"]),
+                          lambda: chaos_chunk_cost(resolved, chunk, self.cfg["analysis"]["chaos"]))
+
+    def chaos_merge(self, resolved: dict, sid: str) -> Estimate:
+        return self._memo(("chaos_merge", sid),
+                          lambda: chaos_merge_cost(resolved, self.rpj, self.cfg["analysis"]["chaos"]))
 
     def figure(self, fig: str, solver: str | None = None) -> Estimate:
         def f():

@@ -15,6 +15,7 @@ ANALYSIS_FILES = {
     "counts": ("counts.csv", "clusters.csv"),
     "spectra": ("spectra.h5", "peaks.csv"),
     "dimension": ("dimension.csv", "dimension_curves.h5"),
+    "chaos": ("chaos.csv", "chaos_curves.h5"),
 }
 INDEX = f"{RESULTS}/index.csv"
 
@@ -36,6 +37,11 @@ def sim_path(sid: str, stem: str) -> str:
 def sim_files(sid: str, resolved: dict, runs_per_job: int) -> list[str]:
     """The simulation files of one sweep, in run order (resolution in config order, then chunk)."""
     return [sim_path(sid, c["stem"]) for c in sweep_chunks(resolved, runs_per_job)]
+
+
+def chaos_part_path(sid: str, stem: str) -> str:
+    """One chunk of the chaos stage (stem as the simulation file's: 'N200_c0', 'h1000um_c0')."""
+    return f"{RESULTS}/analysis/{sid}/chaos_parts/{stem}.h5"
 
 
 def figure_stem(fig: str, solver: str, default_solver: str) -> str:

@@ -123,6 +123,38 @@ def _check_wave(cfg, sw, where, g):
                    f"'{where}.wave.t_end_ms'" if "t_end_ms" in sw.get("wave", {}) else f"'{where}.t_end_ms'")
 
 
+def _check_chaos(cfg):
+    """The chaos stage's settings, and a Lyapunov window every sweep of a figure that needs it can hold:
+    after the perturbation and the alignment, and after the latest settled start (max_fraction of
+    the window), at least 2 n_batches renormalisation intervals."""
+    c = cfg["analysis"]["chaos"]
+    if not c["K_regular"] < c["K_chaotic"]:
+        raise ConfigError(f"config: 'analysis.chaos.K_regular' = {c['K_regular']!r} is not allowed: it must be below "
+                          f"analysis.chaos.K_chaotic = {c['K_chaotic']!r}")
+    tau, need = c["t_renorm_ms"], 2 * c["n_batches"]
+    late = cfg["analysis"]["settling"]["max_fraction"]
+    needs = figure_needs()
+    for fig in sorted(cfg["figures"]):
+        if "chaos" not in needs.get(fig, ()):
+            continue
+        for i, sw in enumerate(cfg["figures"][fig]["sweeps"]):
+            for solver in figure_solvers(cfg, fig):
+                res = resolved_sweep(cfg, sw, solver)
+                t_b = min(res["t_end_ms"], c["t_max_ms"])
+                where = (f"'figures.{fig}.sweeps.{i}.wave.t_end_ms'" if solver == "wave" and "t_end_ms" in sw.get("wave", {})
+                         else f"'figures.{fig}.sweeps.{i}.t_end_ms'")
+                start = max(c["t_perturb_ms"] + c["n_discard"] * tau, cfg["analysis"]["transient_ms"], late * t_b)
+                if t_b - start < need * tau:
+                    t_min = max(c["t_perturb_ms"] + (c["n_discard"] + need) * tau,
+                                cfg["analysis"]["transient_ms"] + need * tau, need * tau / (1 - late))
+                    raise ConfigError(
+                        f"config: 'analysis.chaos.t_renorm_ms' = {tau!r} is not allowed with {where} = {res['t_end_ms']!r} "
+                        f"(analysis.chaos.t_max_ms = {c['t_max_ms']!r}): the Lyapunov window of the {solver} runs "
+                        f"(from {start:g} ms at the latest: t_perturb_ms + n_discard intervals, transient_ms, the "
+                        f"settling cap; to {t_b:g} ms) holds fewer than 2 n_batches = {need} intervals of {tau:g} ms; "
+                        f"allowed: runs (and t_max_ms) of at least {t_min:.4g} ms at this t_renorm_ms, or a shorter one")
+
+
 def validate_config(cfg: dict) -> dict:
     """Validate a configuration dict; return it unchanged or raise ConfigError with one message."""
     if not isinstance(cfg, dict):
@@ -131,5 +163,6 @@ def validate_config(cfg: dict) -> dict:
     check_schema(cfg)
     _check_geometries(cfg)
     _check_sweeps(cfg)
+    _check_chaos(cfg)
     check_costs(cfg)
     return cfg

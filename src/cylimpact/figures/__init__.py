@@ -1,4 +1,4 @@
-"""Figures 2-14 of the paper, one module per figure (figNN.py with a `draw(ctx)` function).
+"""Figures 2-14 of the paper and Fig. 15 beyond it (a bifurcation diagram), one module per figure (figNN.py with a `draw(ctx)` function).
 
 Reads analysis tables and run files through `style.FigureContext`; may import
 `cylimpact.analysis`, `cylimpact.io`, `cylimpact.model` and `cylimpact.config`, never report or cli.
@@ -8,6 +8,8 @@ NEEDS says which stage outputs each figure reads; the workflow computes only tho
   'counts'   : results/analysis/<sweep>/counts.csv and clusters.csv
   'spectra'  : results/analysis/<sweep>/spectra.h5 and peaks.csv
   'dimension': results/analysis/<sweep>/dimension.csv and dimension_curves.h5
+  'chaos'    : results/analysis/<sweep>/chaos.csv and chaos_curves.h5 (Lyapunov exponent, 0-1 test,
+               impact map and verdict of every run)
 """
 
 NEEDS = {
@@ -23,5 +25,6 @@ NEEDS = {
     "fig11": ("series", "counts"),
     "fig12": ("series",),
     "fig13": ("series",),
-    "fig14": ("dimension",),
+    "fig14": ("dimension", "chaos"),
+    "fig15": ("chaos",),
 }

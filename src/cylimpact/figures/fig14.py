@@ -6,7 +6,10 @@ half-width as error bar (dimension.csv ``D1_err``, ``D2_err``), and nolds' D2 co
 for its self-match floor (cross-check).  A run whose local slopes have no plateau
 (within ±plateau_tol over plateau_decades) gets no value: a marker on the bottom axis,
 "no scaling region".  Red crosses: D1 < D2 on their common scales.  Grey segment: the
-paper's D_I ~ 2.0 for Delta_e < 1.  Red circles: status not 'complete'.
+paper's D_I ~ 2.0 for Delta_e < 1.  Red circles: status not 'complete'.  Along the top, the
+chaos stage's verdict of each run (chaos.csv: Lyapunov twins and 0-1 test over the first
+t_max_ms; Fig. 15 shows it for every clearance): C chaotic, P periodic, Q quasi-periodic,
+R regular, ? inconclusive.
 (b), (c) The local slopes dI/dln(1/eps) and d ln C/d ln r of every run against the
 scale (fraction of L, the largest coordinate range of the analysed points); well-sampled
 scales solid, others dotted; the plateau, where one exists, drawn thick with its value
@@ -65,6 +68,19 @@ def _values_panel(ax, d):
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, fontsize=6.5, frameon=False)
 
 
+VERDICT_MARKS = {"chaotic": ("C", "tab:red"), "periodic": ("P", "tab:green"), "quasi-periodic": ("Q", "tab:blue"),
+                 "regular": ("R", "steelblue"), "inconclusive": ("?", "0.45")}
+
+
+def _chaos_marks(ax, chaos):
+    """The chaos stage's verdict of each clearance, as a letter along the top of panel (a)."""
+    for r in chaos.itertuples():
+        letter, colour = VERDICT_MARKS.get(str(r.verdict), ("?", "0.45"))
+        ax.text(float(r.delta_e), 3.42, letter, ha="center", va="center", fontsize=7, color=colour, fontweight="bold")
+    win = float(chaos["t_end_s"].max()) * 1e3 if len(chaos) else float("nan")
+    ax.plot([], [], " ", label=f"top letters: chaos verdict over the first {win:g} ms (C, P, Q, R, ?: chaos.csv)")
+
+
 def _slopes_panel(ax, curves, name, ylabel, title):
     """(b)/(c): local slopes against the scale, plateau thick with its value dashed."""
     cmap = plt.get_cmap("viridis")
@@ -109,7 +125,13 @@ def draw(ctx):
     spec = ctx.sweeps[sid]
     d = ctx.table(sid, "dimension").sort_values("delta_e")
     curves = ctx.curves(sid)
+    try:
+        chaos = ctx.table(sid, "chaos")
+    except (FileNotFoundError, KeyError):        # no chaos stage for this sweep (e.g. a preview without it)
+        chaos = None
     fig, axes = plt.subplots(1, 3, figsize=(15, 5.6), gridspec_kw={"width_ratios": [1.05, 1, 1]})
+    if chaos is not None:
+        _chaos_marks(axes[0], chaos)
     _values_panel(axes[0], d)
     _slopes_panel(axes[1], curves, "D1", r"local slope dI/dln(1/ε) (–)", "(b) box counting: local slopes, plateau thick")
     _slopes_panel(axes[2], curves, "D2", r"local slope d ln C/d ln r (–)", "(c) correlation sum: local slopes, plateau thick")

@@ -22,7 +22,7 @@ from cylimpact.figures.style import FigureContext, render
 from cylimpact.io.runs import SimulationFileError
 
 ANALYSIS = {"counts": ("counts.csv", "clusters.csv"), "spectra": ("spectra.h5", "peaks.csv"),
-            "dimension": ("dimension.csv", "dimension_curves.h5")}
+            "dimension": ("dimension.csv", "dimension_curves.h5"), "chaos": ("chaos.csv", "chaos_curves.h5")}
 
 
 def context(cfg: dict, fig: str, config_files=(), solver: str | None = None) -> FigureContext:

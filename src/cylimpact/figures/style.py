@@ -14,7 +14,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from cylimpact.config.sweeps import resolutions, sweep_chunks  # noqa: E402
-from cylimpact.io.analysis import read_dimension_curves, read_spectra  # noqa: E402
+from cylimpact.io.analysis import read_chaos_curves, read_dimension_curves, read_spectra  # noqa: E402
 from cylimpact.io.runs import read_sweep  # noqa: E402
 from cylimpact.io.atomic import atomic_path  # noqa: E402
 from cylimpact.model.case import passband_hz  # noqa: E402
@@ -59,7 +59,7 @@ class FigureContext:
         return read_sweep(self._files(sid), self.sweeps[sid], series=series, chunks=chunks)
 
     def table(self, sid, name):
-        """An analysis CSV (counts, clusters, peaks, dimension) of a sweep."""
+        """An analysis CSV (counts, clusters, peaks, dimension, chaos) of a sweep."""
         return pd.read_csv(f"results/analysis/{sid}/{name}.csv")
 
     def spectra(self, sid):
@@ -67,6 +67,10 @@ class FigureContext:
 
     def curves(self, sid):
         return read_dimension_curves(f"results/analysis/{sid}/dimension_curves.h5")
+
+    def chaos_curves(self, sid):
+        """{run: {"attrs": its chaos.csv row, datasets}} of the sweep's chaos_curves.h5."""
+        return read_chaos_curves(f"results/analysis/{sid}/chaos_curves.h5")
 
     def label(self, sid):
         return self.entry["sweeps"][self.order.index(sid)].get("label", "")

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import h5py
 import numpy as np
 
@@ -94,3 +96,78 @@ def read_dimension_curves(path) -> dict:
                            **{name: {"attrs": dict(g[name].attrs), **{d: g[name][d][()] for d in g[name]}}
                               for name in g}}
     return out
+
+
+#: Datasets of each run group of chaos_curves.h5 (and of the chaos stage's chunk files): name -> unit.
+CHAOS_CURVE_UNITS = {
+    "t": "s (end of each renormalisation interval)",
+    "dt": "s (length of each interval, postponements included)",
+    "log_growth": "1 (ln d/d0 over each interval)",
+    "running": "1/s (running estimate after the alignment intervals; NaN before)",
+    "window_running": "1/s (running estimate from the analysed window's start; NaN before)",
+    "impact_t": "s (every impact of the reference trajectory)",
+    "impact_Ue2": "m^3/N (Ue2 at each of those impacts)",
+}
+
+
+def _attr(v):
+    if v is None:
+        return "none"
+    if isinstance(v, (np.floating, float)):
+        return float(v)
+    if isinstance(v, (np.bool_, bool)):
+        return bool(v)
+    if isinstance(v, (np.integer, int)):
+        return int(v)
+    return str(v)
+
+
+def write_chaos_file(path, rows: list, curves: list, columns: list) -> None:
+    """/runs/<k>/ per run (k = the row's 'run'): the row as attributes, the curves (CHAOS_CURVE_UNITS)
+    as datasets; the file attribute 'columns' (JSON) keeps the table's column order."""
+    with atomic_h5(path) as f:
+        f.attrs.update({"cylimpact_version": __version__, "columns": json.dumps(list(columns))})
+        runs = f.create_group("runs")
+        for row, cur in zip(rows, curves):
+            g = runs.create_group(f"{int(row['run']):04d}")
+            g.attrs.update({k: _attr(row[k]) for k in columns})
+            g.attrs["window_start_index"] = int(cur["window_start_index"])
+            for name, unit in CHAOS_CURVE_UNITS.items():
+                dataset(g, name, np.asarray(cur[name], float), unit, compression="gzip")
+
+
+def read_chaos_file(path) -> tuple[list, dict, list]:
+    """(rows in run order, {run: {"attrs": ..., dataset: array}}, columns) of a chaos file."""
+    rows, curves = [], {}
+    with h5py.File(path, "r") as f:
+        columns = json.loads(f.attrs["columns"])
+        for k in sorted(f["runs"]):
+            g = f["runs"][k]
+            attrs = dict(g.attrs)
+            rows.append({c: attrs[c] for c in columns})
+            curves[int(k)] = {"attrs": attrs, "window_start_index": int(attrs["window_start_index"]),
+                              **{name: g[name][()] for name in g}}
+    return rows, curves, columns
+
+
+def merge_chaos_files(parts, table_path, curves_path) -> "pd.DataFrame":
+    """chaos.csv and chaos_curves.h5 of a sweep from its chunk files (in run order)."""
+    import pandas as pd
+
+    from cylimpact.io.atomic import write_csv
+
+    rows, curves, columns = [], {}, None
+    for p in parts:
+        r, c, columns = read_chaos_file(p)
+        rows += r
+        curves.update(c)
+    table = pd.DataFrame(rows, columns=columns).sort_values("run", kind="stable").reset_index(drop=True)
+    write_csv(table, table_path)
+    ordered = [curves[int(k)] for k in table["run"]]
+    write_chaos_file(curves_path, table.to_dict("records"), ordered, columns)
+    return table
+
+
+def read_chaos_curves(path) -> dict:
+    """{run: {"attrs": the run's chaos.csv row and window_start_index, dataset: array}} of chaos_curves.h5."""
+    return read_chaos_file(path)[1]

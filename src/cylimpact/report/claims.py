@@ -394,3 +394,95 @@ def add_reasons(table: pd.DataFrame) -> pd.DataFrame:
         if why:
             t.at[i, "note"] = (r.note + "; " if r.note else "") + "why: " + why
     return t
+
+
+# ------------------------------------------------------------------ beyond the paper: is it chaos?
+
+def _solver_text(table: pd.DataFrame, solver: str) -> str:
+    """'modal, N = 200' or 'wave, h = 1000 um' from a chaos table's identity columns."""
+    if solver == "wave":
+        hs = sorted({int(h) for h in table["h_um"].dropna()}) if "h_um" in table else []
+        return "wave, h = " + "/".join(map(str, hs)) + " um" if hs else "wave"
+    Ns = sorted({int(n) for n in table["N"].dropna()}) if "N" in table else []
+    return "modal, N = " + "/".join(map(str, Ns)) if Ns else "modal"
+
+
+def chaos_table(table: pd.DataFrame) -> pd.DataFrame:
+    """The per-clearance chaos verdicts of one sweep under one solver (chaos.csv), for the report:
+    Delta_e, lambda +- error (1/s), converged, K and its input, impacts in the window, impact-map
+    period, verdict."""
+    from cylimpact.analysis.chaos_stage import class_of
+
+    t = table.sort_values("delta_e")
+    per = t["map_period"].to_numpy(float)
+    return pd.DataFrame({
+        "De (m^3/N)": t["delta_e"].to_numpy(float),
+        "lambda (1/s)": [f"{a:.4g} ± {b:.2g}" if np.isfinite(a) else "not computed"
+                         for a, b in zip(t["lambda_per_s"], t["lambda_err_per_s"])],
+        "converged": ["yes" if bool(c) else "no" for c in t["lambda_converged"]],
+        "K": [f"{k:.3f} ({s})" if np.isfinite(k) else "–" for k, s in zip(t["K"], t["K_source"].fillna(""))],
+        "impacts": t["n_impacts"].astype(int).to_numpy(),
+        "map period": ["–" if not np.isfinite(p) else "none" if p == 0 else str(int(p)) for p in per],
+        "verdict": t["verdict"].astype(str).to_numpy(),
+        "class": [class_of(str(v)) for v in t["verdict"]],
+    })
+
+
+def _majority_row(*args, **kw) -> dict:
+    """A claim row whose tolerance is 'majority' (of the clearances of the paper's range)."""
+    r = _row(*args, **kw)
+    r["tolerance"] = "majority of the range's clearances"
+    return r
+
+
+def _range_claim(cid, t, lo, hi, want, claim, src, solver_txt):
+    from cylimpact.analysis.chaos_stage import class_of, lambda_sign
+
+    d = t[(t.delta_e >= lo - 1e-9) & (t.delta_e <= hi + 1e-9)]
+    if not len(d):
+        return _majority_row(cid, claim, want, None, "clearances", None, src,
+                             f"no clearance of this sweep in {lo:g}–{hi:g} ({solver_txt})")
+    cls = d.verdict.astype(str).map(class_of)
+    counts = d.verdict.astype(str).value_counts().to_dict()
+    hit, other = int((cls == want).sum()), int((cls == ("regular" if want == "chaotic" else "chaotic")).sum())
+    lam = d.lambda_per_s.to_numpy(float)
+    signs = pd.Series([lambda_sign(a, b) for a, b in zip(lam, d.lambda_err_per_s)]).value_counts().to_dict()
+    ks = d.K_says.fillna("").astype(str).replace("", "not computed").value_counts().to_dict()
+    note = (f"{solver_txt}; De {lo:g}–{hi:g}: " + ", ".join(f"{v} {n}" for v, n in sorted(counts.items()))
+            + f"; lambda {np.nanmin(lam):.3g}–{np.nanmax(lam):.3g} 1/s, its sign alone: "
+            + ", ".join(f"{k} {n}" for k, n in sorted(signs.items()))
+            + "; K alone: " + ", ".join(f"{k} {n}" for k, n in sorted(ks.items())))
+    verdict = "agrees" if hit > len(d) / 2 else "disagrees" if other > len(d) / 2 else "mixed"
+    if verdict == "mixed":
+        note += "; mixed: no majority either way (the indicators disagree, or the runs split)"
+    return _majority_row(cid, claim, want, f"{want} {hit} of {len(d)}", "clearances", None, src, note,
+                         verdict=verdict)
+
+
+def chaos_claims(table: pd.DataFrame | None, solver: str, source: str = "Fig 15 sweep (chaos.csv)") -> list:
+    """The paper's regimes (analysis.chaos_stage.PAPER_REGIMES) beside the chaos verdicts of one
+    sweep under one solver (its chaos.csv): one row per regime (our verdict class in the paper's
+    range: agrees when the majority of its clearances read as the paper says) and a qualitative
+    row with this method's read-off (the ranges of De it reads chaotic / regular).  Rows have the
+    columns of every claim row; ids X1-X6, the solver is named in the claim."""
+    from cylimpact.analysis.chaos_stage import PAPER_REGIMES, readoff_text
+
+    ids = ("X1", "X2", "X3", "X4", "X5")
+    src = f"{source}, {solver}"
+    if table is None or table.empty:
+        rows = [_majority_row(cid, f"[{solver}] {text}", kind, None, "clearances", None, src)
+                for cid, (_, lo, hi, kind, text) in zip(ids, PAPER_REGIMES)]
+        return rows + [_row("X6", f"[{solver}] regimes read off the chaos verdicts", None, None, "", None, src)]
+    txt = _solver_text(table, solver)
+    rows = [_range_claim(cid, table, lo, hi, kind, f"[{solver}] {text}: {'regular (periodic or quasi-periodic)' if kind == 'regular' else 'chaotic'} "
+                         f"for De in {lo:g}–{hi:g}", src, txt)
+            for cid, (_, lo, hi, kind, text) in zip(ids, PAPER_REGIMES)]
+    read = readoff_text(table.delta_e.to_numpy(float), table.verdict.astype(str).to_numpy())
+    conv = int(table.lambda_converged.astype(bool).sum())
+    rows.append(_row("X6", f"[{solver}] regimes read off the chaos verdicts (lambda, K, impact map) along De",
+                     "periodic < 0.5; quasi-periodic 0.5/0.6–1.5; chaotic 1.9; intermittent 2.725; periodic large De",
+                     read, "De ranges (m^3/N)", None, src,
+                     f"{txt}; {len(table)} clearances, lambda converged in {conv}; twins to "
+                     f"{float(table.t_end_s.max()) * 1e3:g} ms; runs of fewer than 3 clearances are counted as "
+                     "exceptions of the range they interrupt"))
+    return rows

@@ -6,6 +6,11 @@ renormalise their separation.  The distance is the energy norm of the difference
 states' oscillator amplitudes, sqrt(rho/2 sum omega_j^2 |w_j - w'_j|^2) in (J/m)^(1/2): for the
 same state (same modes, same quasi-static part) it is the square root of the energy of the
 difference field.
+
+With ``record_events=True`` the reference trajectory's events (impacts and separations, the
+columns of `solvers.base.EVENT_KEYS`) are kept: the reference is the run of the same model from
+rest, so the chaos stage reads its impact map and its settling from the twin itself
+(`events()`), without a separate simulation.
 """
 
 from __future__ import annotations
@@ -14,6 +19,7 @@ import numpy as np
 
 from cylimpact.solvers.modal import event_loop
 from cylimpact.solvers.modal.model import ModalModel
+from cylimpact.solvers.base import EVENT_KEYS
 from cylimpact.solvers.modal.simulate import STATUS, _sampling, event_table, prepare
 
 
@@ -21,9 +27,13 @@ class ModalTwin:
     """A reference and a perturbed trajectory of one modal model (n, detection as in `run`)."""
 
     def __init__(self, model: ModalModel, n: int = 100, detection: str = "refined",
-                 max_events_per_ms: int = 400, t_max: float = 10.0):
+                 max_events_per_ms: int = 400, t_max: float = 10.0, impact_requires_closing: bool = True,
+                 record_events: bool = False):
         self.model, self.max_rate = model, max_events_per_ms
-        self.pr = prepare(model, t_max, n, detection, True, max_events_per_ms)
+        self.pr = prepare(model, t_max, n, detection, impact_requires_closing, max_events_per_ms)
+        self.record_events = bool(record_events)
+        self._events = []               # per advance: the reference's event rows (record_events)
+        self.t_stop = None              # time (s) of the first non-complete stop, if any
         self.smp = _sampling(model, (), np.zeros((0, 1)), 0, 1, np.inf)
         self.traj = [[self.pr.s0, self.pr.wr.copy(), self.pr.wi.copy()] for _ in range(2)]
         self.i = 0                      # grid index both trajectories are at
@@ -41,13 +51,21 @@ class ModalTwin:
             return
         ev = event_table(self.max_rate * (int(np.ceil((i_end - self.i) * self.pr.dt * 1e3)) + 1) + 2)
         ctl = self.pr.ctl._replace(i_start=self.i, i_end=i_end)
-        for tr in self.traj:
-            _, code, _, s = event_loop.run_loop(self.pr.tab, self.pr.prj, self.pr.phy, ctl, self.smp,
-                                                self.pr.work, ev, tr[0], tr[1], tr[2], self.model.n_modes)
+        for k, tr in enumerate(self.traj):
+            n_ev, code, t_stop, s = event_loop.run_loop(self.pr.tab, self.pr.prj, self.pr.phy, ctl, self.smp,
+                                                        self.pr.work, ev, tr[0], tr[1], tr[2], self.model.n_modes)
             tr[0] = s
+            if k == 0 and self.record_events and n_ev:
+                self._events.append({c: getattr(ev, c)[:n_ev].copy() for c in EVENT_KEYS})
             if code != event_loop.DONE and self.status == "complete":
-                self.status = STATUS[code]
+                self.status, self.t_stop = STATUS[code], float(t_stop)
         self.i = i_end
+
+    def events(self) -> dict:
+        """The reference trajectory's events so far (EVENT_KEYS columns; empty unless record_events)."""
+        if not self._events:
+            return {c: np.zeros(0, np.int8 if c in ("kind", "forced") else float) for c in EVENT_KEYS}
+        return {c: np.concatenate([e[c] for e in self._events]) for c in EVENT_KEYS}
 
     def _weights(self, s):
         M = self.pr.tab.Ms[s]

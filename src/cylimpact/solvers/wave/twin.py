@@ -10,6 +10,15 @@ pi b1 k_gap dg^2 of pressing the interface by dg with the static contact stiffne
 k_gap = |d p2s / d Delta| = 1/(c2 + c3) (Pa/m, physics notes §4): a gap difference is what
 decides the next impact, and the field energy does not see it.  Both trajectories share the
 grid and the step, so their ring buffers are aligned slot by slot.
+
+With ``record_events=True`` the reference records its events like a run (`solver.solve`: the same
+table, grown up to the chatter cap; a chatter stop ends both trajectories, `status`), and
+`events()` returns them; the perturbed copy records nothing.
+
+Between contact switches the scheme is linear and conserves the discrete energy, and a switch
+happens on a step boundary (docs/methods/wave-solver.md): a perturbation too small to move a
+switch by a step keeps its energy norm (the gap part aside), so the Benettin exponent of this
+discrete model is 0 at any h (docs/methods/analysis-decisions.md, chaos stage).
 """
 
 from __future__ import annotations
@@ -32,12 +41,21 @@ LINEAR_FS = (K.S_UIN, K.S_UOUT, K.S_UA1, K.S_WORK, K.S_VIN, K.S_VOUT, K.S_P2, K.
 class WaveTwin:
     """Reference and perturbed trajectories of `case` (numerics: WaveNumerics); no events recorded."""
 
-    def __init__(self, case: Case, numerics):
-        from cylimpact.solvers.wave.solver import _check_numerics
+    def __init__(self, case: Case, numerics, record_events: bool = False):
+        from cylimpact.solvers.wave.solver import INITIAL_EVENT_ROWS, _check_numerics
 
         h = _check_numerics(numerics)
-        self.ref = WaveSim(case, h, max_events_per_ms=numerics.max_events_per_ms, record_until=-1.0)
-        self.pert = copy.deepcopy(self.ref)
+        rate = int(numerics.max_events_per_ms)
+        self.record_events = bool(record_events)
+        self._cap = rate * (int(math.ceil(case.t_end_s * 1e3)) + 1) + 2     # the chatter cap of a run
+        if self.record_events:
+            self.ref = WaveSim(case, h, max_events_per_ms=rate, record_until=case.t_end_s * (1 + 1e-12),
+                               event_capacity=min(self._cap, INITIAL_EVENT_ROWS))
+        else:
+            self.ref = WaveSim(case, h, max_events_per_ms=rate, record_until=-1.0)
+        self.pert = self._silent_copy()
+        self.status = "complete"        # 'chatter' once the reference stops at the cap
+        self.t_stop = None
         g = case.geometry
         _, kd = contact_pressure_coefficients(g, case.material)
         self.gap_weight = math.pi * g.b1 * abs(kd)          # J/m per m^2 of gap difference
@@ -47,13 +65,40 @@ class WaveTwin:
     def time(self) -> float:
         return self.ref.time
 
+    def _silent_copy(self) -> WaveSim:
+        """A deep copy of the reference that records no events (and holds no event table)."""
+        ev, self.ref.ev = self.ref.ev, np.zeros((2, K.N_EV))
+        try:
+            sim = copy.deepcopy(self.ref)
+        finally:
+            self.ref.ev = ev
+        sim.cst[K.C_TREC] = -1.0
+        sim.is_[K.T_NEV] = 0
+        sim.is_[K.T_PENDE] = -1
+        return sim
+
     def advance(self, t_s: float) -> None:
-        """Both trajectories to the step nearest t_s (s); RuntimeError if either turns non-finite."""
+        """Both trajectories to the step nearest t_s (s); RuntimeError if either turns non-finite.
+        After a chatter stop of the reference (record_events) nothing advances any more."""
+        from cylimpact.solvers.wave.solver import _advance_growing
+
+        if self.status != "complete":
+            return
         i = int(round(t_s / self.dt))
         for sim in (self.ref, self.pert):
-            status = sim.advance(i)
+            status = _advance_growing(sim, i, self._cap) if sim is self.ref and self.record_events else sim.advance(i)
             if status == "nonfinite":
                 raise RuntimeError(f"wave twin: non-finite state at t = {sim.time:.6g} s")
+            if status == "chatter":
+                self.status = "chatter"
+                self.t_stop = float(sim.ev[sim.n_events - 1, K.E_T]) if sim.n_events else sim.time
+                return
+
+    def events(self) -> dict:
+        """The reference trajectory's events so far (solvers.base.EVENT_KEYS; empty unless record_events)."""
+        from cylimpact.solvers.wave.solver import _events
+
+        return _events(self.ref.ev[:self.ref.n_events])
 
     def _diff(self):
         r, p = self.ref, self.pert
@@ -67,15 +112,15 @@ class WaveTwin:
         return math.sqrt(e + self.gap_weight * dg * dg)
 
     def comparable(self) -> bool:
-        """True if both trajectories are in the same contact state."""
-        return self.ref.contact == self.pert.contact
+        """True if both trajectories are in the same contact state (and neither has stopped)."""
+        return self.status == "complete" and self.ref.contact == self.pert.contact
 
     def perturb(self, d0: float, rng: np.random.Generator) -> None:
         """perturbed = reference + a random field direction (iid normal P, Q, R per cell) of
         energy-norm size d0 ((J/m)^(1/2)); the gap is not perturbed."""
         if not (math.isfinite(d0) and d0 > 0):
             raise ValueError(f"d0 = {d0!r} must be a finite number > 0 ((J/m)^(1/2))")
-        self.pert = copy.deepcopy(self.ref)
+        self.pert = self._silent_copy()
         x = rng.standard_normal((3, self.ref.grid.n_cells))
         x *= d0 / math.sqrt(K.field_energy(x[0], x[1], x[2], self.ref.cst[K.C_EFAC]))
         self.pert.P += x[0]

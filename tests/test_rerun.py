@@ -28,7 +28,7 @@ from cylimpact.import_graph import dependencies, module_name
 
 SCRIPTS = {"eigen_table": "eigen_table.py", "simulate": "simulate_chunk.py", "counts": "counts.py",
            "spectra": "spectra.py", "dimension": "dimension.py", "figure": "figure.py", "report": "report.py",
-           "index": "index.py"}
+           "index": "index.py", "chaos_chunk": "chaos_chunk.py", "chaos": "chaos.py"}
 
 
 def _modules(pkg: Path) -> list[Path]:
@@ -91,8 +91,11 @@ def test_traced_imports_are_rule_inputs_and_match_the_graph(tiny_tree):
 UPSTREAM = {"eigen_table": (), "index": (), "simulate": ("eigen_table",),
             "counts": ("eigen_table", "simulate"), "spectra": ("eigen_table", "simulate"),
             "dimension": ("eigen_table", "simulate"),
-            "figure": ("counts", "dimension", "eigen_table", "simulate", "spectra"),
-            "report": ("counts", "dimension", "eigen_table", "figure", "simulate", "spectra")}
+            # the tiny tree's fig14 sweep stores Ue2: its chaos jobs read the simulation files
+            "chaos_chunk": ("eigen_table", "simulate"),
+            "chaos": ("chaos_chunk", "eigen_table", "simulate"),
+            "figure": ("chaos", "chaos_chunk", "counts", "dimension", "eigen_table", "simulate", "spectra"),
+            "report": ("chaos", "chaos_chunk", "counts", "dimension", "eigen_table", "figure", "simulate", "spectra")}
 
 
 def _figures(tree):
@@ -152,7 +155,7 @@ def _job_stats(proc) -> dict:
 
 @pytest.mark.parametrize("module,rules", [
     # an io module: the jobs that read or write simulation files, and everything downstream of them
-    ("io/runs.py", {"simulate", "counts", "spectra", "dimension", "figure", "report"}),
+    ("io/runs.py", {"simulate", "counts", "spectra", "dimension", "chaos_chunk", "chaos", "figure", "report"}),
     # one figure's module: that figure (and the report, which embeds every figure)
     ("figures/fig07.py", {"figure", "report"}),
 ])

@@ -13,11 +13,12 @@ BENCHMARKS = {
     "convergence": ("convergence_study.py", ["speed_vs_error.csv", "speed_vs_error.png", "hard_cases.csv"]),
     "hard_cases": ("hard_cases.py", ["hard_cases_solver.csv"]),
     "spectral_robustness": ("spectral_robustness.py", ["spectral_robustness.csv"]),
+    "chaos": ("bench_chaos.py", ["chaos.csv", "chaos.png"]),
 }
 
 
 # benchmarks that read the workflow's configuration (the fig10 settings) rerun when it changes
-BENCHMARK_CONFIG = {"spectral_robustness": ["config/config.yaml"]}
+BENCHMARK_CONFIG = {"spectral_robustness": ["config/config.yaml"], "chaos": ["config/config.yaml"]}
 
 
 rule benchmark:

@@ -56,7 +56,7 @@ rule chaos_chunk:
     log:
         log="results/logs/chaos_chunk/{sweep}_{stem}.log",
         # per-run wall times: a log, not an output (identical runs give identical outputs)
-        timings="results/benchmarks/chaos/{sweep}/{stem}.csv",
+        timings="results/benchmarks/chaos_runs/{sweep}/{stem}.csv",
     benchmark:
         "results/benchmarks/rules/chaos_chunk/{sweep}_{stem}.tsv"
     threads: 1

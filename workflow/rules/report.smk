@@ -15,9 +15,10 @@ BENCHMARK_TABLES = {
     "Hard cases: solve_ivp against the modal solver": "results/benchmarks/hard_cases.csv",
     "Speed ratios at equal error": "results/benchmarks/speed_ratios.csv",
     "Convergence rates": "results/benchmarks/convergence_rates.csv",
+    "Chaos stage cost (bifurcation sweep, lambda per clearance)": "results/benchmarks/chaos.csv",
 }
 
-REPORT_FIGS = [f for f in ("fig02", "fig04", "fig05", "fig07", "fig10", "fig11", "fig14") if f in config["figures"]]
+REPORT_FIGS = [f for f in ("fig02", "fig04", "fig05", "fig07", "fig10", "fig11", "fig14", "fig15") if f in config["figures"]]
 
 
 rule report:

@@ -26,12 +26,18 @@ import numpy as np
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
-from cylimpact.analysis.chaos_stage import PAPER_REGIMES, lambda_sign, readoff_text
+from cylimpact.analysis.chaos_stage import PAPER_REGIMES, chaos_settings, lambda_sign, readoff_text
 
 DE = r"$\Delta_e$ (m$^3$/N)"
 SIGN_COLOURS = {"positive": "tab:red", "zero": "tab:blue", "unclear": "0.55"}
-SIGN_LABELS = {"positive": r"$\lambda > 0$ (beyond its error): chaotic sign",
-               "zero": r"$\lambda \approx 0$: periodic or quasi-periodic", "unclear": r"$\lambda$ unclear"}
+
+
+def sign_labels(settings: dict) -> dict:
+    """Legend labels of the three signs of lambda under the chaos settings' thresholds."""
+    return {"positive": rf"$\lambda > 0$ (beyond {settings['lam_sigmas']:g} errors and {settings['lam_min']:g} 1/s): "
+                        "chaotic sign",
+            "zero": rf"$\lambda \approx 0$ (within {settings['lam_min']:g} 1/s + 2 errors): periodic or quasi-periodic",
+            "unclear": r"$\lambda$ unclear (between)"}
 VERDICT_COLOURS = {"chaotic": "tab:red", "periodic": "tab:green", "quasi-periodic": "tab:blue",
                    "regular": "lightsteelblue", "inconclusive": "0.7"}
 REGIME_COLOURS = {"regular": "#e8f1fb", "chaotic": "#fbe9e7"}
@@ -46,14 +52,15 @@ def resolution_text(spec: dict, solver: str) -> str:
             f"{spec['detection']} events")
 
 
-def _columns(table, curves, max_points):
+def _columns(table, curves, max_points, settings):
     """Per run (sorted by Delta_e): (delta_e, sign, Ue2 at impacts in the window)."""
     out = []
     for r in table.sort_values("delta_e").itertuples():
         c = curves.get(int(r.run), {})
         t, u = np.asarray(c.get("impact_t", [])), np.asarray(c.get("impact_Ue2", []))
         keep = (t >= float(r.t_start_s)) & (t <= float(r.t_end_s) * (1 + 1e-12)) & np.isfinite(u)
-        out.append((float(r.delta_e), lambda_sign(r.lambda_per_s, r.lambda_err_per_s), u[keep][-int(max_points):]))
+        out.append((float(r.delta_e), lambda_sign(r.lambda_per_s, r.lambda_err_per_s, settings),
+                    u[keep][-int(max_points):]))
     return out
 
 
@@ -78,7 +85,7 @@ def _outside_legend(ax, handles, labels=None, dx=1.01, **kw):
               borderaxespad=0.0, **kw)
 
 
-def _bifurcation_panel(ax, cols, regimes, ylabel):
+def _bifurcation_panel(ax, cols, regimes, ylabel, labels):
     if regimes:
         _paper_regimes(ax, True)
     n_pts = sum(u.size for _, _, u in cols)
@@ -91,7 +98,7 @@ def _bifurcation_panel(ax, cols, regimes, ylabel):
             ax.plot(np.concatenate(xs), np.concatenate(ys), ".", ms=ms, color=colour, alpha=0.6, mew=0,
                     rasterized=True)
             handles.append(Line2D([], [], ls="", marker="o", ms=4, color=colour,
-                                  label=SIGN_LABELS[sign] + f" ({len(xs)} clearances)"))
+                                  label=labels[sign] + f" ({len(xs)} clearances)"))
     none = [de for de, s, u in cols if not u.size]
     if none:
         ax.plot(none, np.zeros(len(none)), "|", transform=ax.get_xaxis_transform(), ms=8, color="k")
@@ -108,18 +115,18 @@ def _bifurcation_panel(ax, cols, regimes, ylabel):
     _outside_legend(ax, handles)
 
 
-def _lambda_panel(ax, d, regimes):
+def _lambda_panel(ax, d, regimes, settings, labels):
     if regimes:
         _paper_regimes(ax, False)
     de, lam, err = d["delta_e"].to_numpy(float), d["lambda_per_s"].to_numpy(float), d["lambda_err_per_s"].to_numpy(float)
     e = np.nan_to_num(err)
     ax.fill_between(de, lam - e, lam + e, color="0.6", alpha=0.35, lw=0, label="± batch-means error")
     ax.plot(de, lam, "-", color="0.3", lw=0.7)
-    signs = np.array([lambda_sign(a, b) for a, b in zip(lam, err)])
+    signs = np.array([lambda_sign(a, b, settings) for a, b in zip(lam, err)])
     for s, c in SIGN_COLOURS.items():
         m = signs == s
         if m.any():
-            ax.plot(de[m], lam[m], "o", ms=2.5, color=c, label=SIGN_LABELS[s])
+            ax.plot(de[m], lam[m], "o", ms=2.5, color=c, label=labels[s])
     bad = ~d["lambda_converged"].astype(bool).to_numpy()
     if bad.any():
         ax.plot(de[bad], lam[bad], "o", ms=6, mfc="none", color="k", mew=0.7,
@@ -164,10 +171,13 @@ def draw(ctx):
     d = ctx.table(sid, "chaos").sort_values("delta_e")
     curves = ctx.chaos_curves(sid)
     regimes = bool(opt.get("regimes", True))
+    settings = chaos_settings(ctx.analysis)
+    labels = sign_labels(settings)
     fig, axes = plt.subplots(3, 1, figsize=(14, 10), sharex=True, layout="constrained",
                              gridspec_kw={"height_ratios": [3.2, 1.6, 0.3]})
-    _bifurcation_panel(axes[0], _columns(d, curves, opt.get("max_points", 3000)), regimes, r"$U_{e2}$ (m$^3$/N)")
-    _lambda_panel(axes[1], d, regimes)
+    _bifurcation_panel(axes[0], _columns(d, curves, opt.get("max_points", 3000), settings), regimes,
+                       r"$U_{e2}$ (m$^3$/N)", labels)
+    _lambda_panel(axes[1], d, regimes, settings, labels)
     _verdict_panel(axes[2], d)
     axes[2].set_xlim(float(d["delta_e"].min()) - 0.02, float(d["delta_e"].max()) + 0.02)
     r = spec["radii"]

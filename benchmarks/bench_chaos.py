@@ -114,7 +114,7 @@ def plot(df, path):
         a.plot(d.delta_e, d.wall_s, "o-", ms=3, label=f"{solver} {res}: sweep ≈ {tot:.0f} s on 2 cores")
     a.set_xlabel(r"$\Delta_e$ (m$^3$/N)")
     a.set_ylabel("wall per run (s, one core)")
-    a.set_title(f"bifurcation sweep runs (50 ms): λ, K, verdict (modal target ≤ {TARGET_2CORE_S:.0f} s on 2 cores)")
+    a.set_title(f"bifurcation sweep, 50 ms runs (modal target ≤ {TARGET_2CORE_S:.0f} s on 2 cores)")
     a.legend(fontsize=7)
     lam = df[df.kind == "lambda"]
     for (solver, res), d in lam.groupby(["solver", "resolution"]):

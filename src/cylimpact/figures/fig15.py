@@ -12,6 +12,8 @@ and named, and its named clearances (0.5, 0.6, 1.5, 1.9, 2.725) marked.
 (b) lambda (1/s) with its batch-means error (band) and K (0-1 test of the verdict, right axis).
 (c) The verdict of each clearance (periodic, quasi-periodic, chaotic, regular, inconclusive) and
 the read-off: the ranges of Delta_e over which this method reads chaotic or regular.
+(d) Convergence: the running estimate of lambda from the window's start against t for the
+clearances nearest 0.1, 0.5, 1.0, 1.5, 1.9, 2.4 and 2.725 (chaos_curves.h5 ``window_running``).
 
 Options (``figures.fig15.options``): ``max_points`` (impacts drawn per clearance, default 3000),
 ``regimes`` (shade the paper's regimes, default true).
@@ -164,6 +166,33 @@ def _verdict_panel(ax, d):
     _outside_legend(ax, handles)
 
 
+CONVERGENCE_DE = (0.1, 0.5, 1.0, 1.5, 1.9, 2.4, 2.725)
+
+
+def _convergence_panel(ax, d, curves):
+    """(d) The running estimate from the window's start against time for the clearances nearest
+    CONVERGENCE_DE: its flattening is the convergence; the dashed line is the final value."""
+    de_all = d["delta_e"].to_numpy(float)
+    picks = sorted({int(np.argmin(np.abs(de_all - x))) for x in CONVERGENCE_DE})
+    cmap = plt.get_cmap("viridis")
+    for j, i in enumerate(picks):
+        r = d.iloc[i]
+        c = curves.get(int(r["run"]), {})
+        t, lam = np.asarray(c.get("t", [])), np.asarray(c.get("window_running", []))
+        if not t.size or not np.isfinite(lam).any():
+            continue
+        col = cmap(j / max(len(picks) - 1, 1) * 0.9)
+        ax.plot(t * 1e3, lam, "-", color=col, lw=1.0,
+                label=f"Δe = {r['delta_e']:g}: {r['lambda_per_s']:.3g} ± {r['lambda_err_per_s']:.2g} 1/s"
+                      + ("" if bool(r["lambda_converged"]) else " (not converged)"))
+        ax.axhline(float(r["lambda_per_s"]), color=col, lw=0.6, ls="--")
+    ax.axhline(0.0, color="k", lw=0.6)
+    ax.set_xlabel("t (ms)")
+    ax.set_ylabel(r"running $\lambda$ (1/s)")
+    ax.set_title("(d) convergence: the running estimate from the analysed window's start (dashed: final value)")
+    _outside_legend(ax, *ax.get_legend_handles_labels())
+
+
 def draw(ctx):
     sid = ctx.order[0]
     spec = ctx.sweeps[sid]
@@ -173,13 +202,18 @@ def draw(ctx):
     regimes = bool(opt.get("regimes", True))
     settings = chaos_settings(ctx.analysis)
     labels = sign_labels(settings)
-    fig, axes = plt.subplots(3, 1, figsize=(14, 10), sharex=True, layout="constrained",
-                             gridspec_kw={"height_ratios": [3.2, 1.6, 0.3]})
+    fig = plt.figure(figsize=(14, 12.5), layout="constrained")
+    gs = fig.add_gridspec(4, 1, height_ratios=[3.2, 1.6, 0.3, 1.5])
+    a0 = fig.add_subplot(gs[0])
+    axes = [a0, fig.add_subplot(gs[1], sharex=a0), fig.add_subplot(gs[2], sharex=a0), fig.add_subplot(gs[3])]
+    for ax in axes[:2]:
+        ax.tick_params(labelbottom=False)
     _bifurcation_panel(axes[0], _columns(d, curves, opt.get("max_points", 3000), settings), regimes,
                        r"$U_{e2}$ (m$^3$/N)", labels)
     _lambda_panel(axes[1], d, regimes, settings, labels)
     _verdict_panel(axes[2], d)
     axes[2].set_xlim(float(d["delta_e"].min()) - 0.02, float(d["delta_e"].max()) + 0.02)
+    _convergence_panel(axes[3], d, curves)
     r = spec["radii"]
     win = f"{float(d['t_end_s'].max()) * 1e3:g} ms" if len(d) else "?"
     fig.suptitle(f"Fig. 15 (beyond the paper) — bifurcation diagram under the {resolution_text(spec, ctx.solver)}\n"

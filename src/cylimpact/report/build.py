@@ -51,6 +51,7 @@ def method_claims(cfg: dict, src: MethodSources) -> pd.DataFrame:
                            [df for _, df, _, _ in src.tables("fig02", "counts")])
     rows += C.dimension_claims(src.first("fig14", "dimension"))
     rows.append(C.intermittency_claim(src.first("fig11", "counts")))
+    rows += C.chaos_claims(src.first("fig15", "chaos"), src.solver)
     return pd.DataFrame(rows)
 
 
@@ -217,6 +218,11 @@ def write_report(cfg: dict, solvers: list, figures: list, benchmark_tables: dict
                       + f"\n\n![{Path(out_energy_png).name}]({Path(out_energy_png).name})"))
     else:
         write_text("", out_energy_png)
+    for s, src in srcs.items():
+        for fig, what in (("fig14", "the clearances of Figs 12-14"), ("fig15", "the bifurcation sweep (Fig 15)")):
+            t = src.first(fig, "chaos")
+            if t is not None and len(t) and (fig == "fig14" or len(t) <= 40):
+                extra.append((f"Is it chaos? {what}, {s}", C.md_table(C.chaos_table(t))))
     sens = cluster_rule_section(cfg, srcs)
     if sens:
         extra.append(sens)

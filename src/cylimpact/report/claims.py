@@ -501,22 +501,22 @@ def chaos_claims(table: pd.DataFrame | None, solver: str, source: str = "Fig 15 
     sweep under one solver (its chaos.csv): one row per regime (our verdict class in the paper's
     range: agrees when the majority of its clearances read as the paper says) and a qualitative
     row with this method's read-off (the ranges of De it reads chaotic / regular).  Rows have the
-    columns of every claim row; ids X1-X6, the solver is named in the claim."""
+    columns of every claim row; ids X1-X6 (the solver is named in the source)."""
     from cylimpact.analysis.chaos_stage import PAPER_REGIMES, readoff_text
 
     ids = ("X1", "X2", "X3", "X4", "X5")
     src = f"{source}, {solver}"
     if table is None or table.empty:
-        rows = [_majority_row(cid, f"[{solver}] {text}", kind, None, "clearances", None, src)
+        rows = [_majority_row(cid, text, kind, None, "clearances", None, src)
                 for cid, (_, lo, hi, kind, text) in zip(ids, PAPER_REGIMES)]
-        return rows + [_row("X6", f"[{solver}] regimes read off the chaos verdicts", None, None, "", None, src)]
+        return rows + [_row("X6", "regimes read off the chaos verdicts", None, None, "", None, src)]
     txt = _solver_text(table, solver)
-    rows = [_range_claim(cid, table, lo, hi, kind, f"[{solver}] {text}: {'regular (periodic or quasi-periodic)' if kind == 'regular' else 'chaotic'} "
+    rows = [_range_claim(cid, table, lo, hi, kind, f"{text}: {'regular (periodic or quasi-periodic)' if kind == 'regular' else 'chaotic'} "
                          f"for De in {lo:g}–{hi:g}", src, txt)
             for cid, (_, lo, hi, kind, text) in zip(ids, PAPER_REGIMES)]
     read = readoff_text(table.delta_e.to_numpy(float), table.verdict.astype(str).to_numpy())
     conv = int(table.lambda_converged.astype(bool).sum())
-    rows.append(_row("X6", f"[{solver}] regimes read off the chaos verdicts (lambda, K, impact map) along De",
+    rows.append(_row("X6", "regimes read off the chaos verdicts (lambda, K, impact map) along De",
                      "periodic < 0.5; quasi-periodic 0.5/0.6–1.5; chaotic 1.9; intermittent 2.725; periodic large De",
                      read, "De ranges (m^3/N)", None, src,
                      f"{txt}; {len(table)} clearances, lambda converged in {conv}; twins to "

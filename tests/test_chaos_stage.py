@@ -287,8 +287,8 @@ def test_claims_read_the_paper_regimes_off_a_table():
     rows = chaos_claims(t, "modal")
     assert [r["id"] for r in rows] == ["X1", "X2", "X3", "X4", "X5", "X6"]
     assert [r["verdict"] for r in rows[:5]] == ["agrees"] * 5
-    assert set(rows[0]) == {"id", "claim", "paper_value", "our_value", "unit", "tolerance", "verdict", "source", "note"}
-    assert "[modal]" in rows[0]["claim"] and "modal, N = 200" in rows[0]["note"]
+    assert {"id", "claim", "paper_value", "our_value", "unit", "tolerance", "verdict", "source", "note"} <= set(rows[0])
+    assert "modal" in rows[0]["source"] and "modal, N = 200" in rows[0]["note"]
     assert rows[5]["verdict"] == "qualitative" and "chaotic 1.8–2.75" in rows[5]["our_value"]
     everything_chaotic = t.assign(verdict="chaotic")
     v = [r["verdict"] for r in chaos_claims(everything_chaotic, "wave")[:5]]

@@ -1,7 +1,9 @@
-"""Figures 5, 7, 10, 12, 13, 14 drawn from tiny synthetic contexts (no results/ needed)."""
+"""Figures 4, 5, 7, 10, 12, 13, 14 drawn from tiny synthetic contexts (no results/ needed), from
+modal-method and wave-solver data (tables with NaN N, n and an empty detection, as read from CSV)."""
 
 from __future__ import annotations
 
+import io
 import json
 
 import matplotlib
@@ -12,11 +14,15 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
 
-from cylimpact.figures import fig05, fig07, fig10, fig12, fig13, fig14  # noqa: E402
+from cylimpact.figures import fig04, fig05, fig07, fig10, fig12, fig13, fig14  # noqa: E402
 from cylimpact.figures.analysis_helpers import display_band, f1_f2, peak_names, view_angles  # noqa: E402
 from cylimpact.figures.style import FigureContext  # noqa: E402
 from cylimpact.solvers.base import Run  # noqa: E402
 from cylimpact.analysis.spectra import amplitude_spectrum, find_spectral_peaks  # noqa: E402
+from cylimpact.figures.resolution import identity_of, resolution_label  # noqa: E402
+from cylimpact.figures.series_helpers import _match  # noqa: E402
+from cylimpact.figures.style import caption  # noqa: E402
+from figure_checks import check_solver_named  # noqa: E402
 
 RADII = {"a1": 0.2, "b1": 0.4, "b2": 0.6}
 
@@ -224,4 +230,185 @@ def test_fig14(monkeypatch):
         thick = [ln for ln in axs.get_lines() if ln.get_linewidth() >= 3.0]
         assert len(thick) == sum(np.isfinite(d1 if name == "D1" else d2))     # one marked plateau per found value
     assert "no scaling region" in " ".join(t.get_text() for t in fig.axes[1].get_legend().get_texts())
+    plt.close(fig)
+
+
+# ------------------------------------------------------------------------------ the wave solver's data
+
+def wave_spec(**kw):
+    base = {"solver": "wave", "geometry": "main", "radii": RADII,
+            "material": {"lam": 8e10, "mu": 8e10, "wave_speed": 5000.0}, "alpha": 0.0, "delta_e": [0.5],
+            "h_um": [1000], "max_events_per_ms": 4000, "t_end_ms": 10, "series": None}
+    base.update(kw)
+    return base
+
+
+def csv_roundtrip(df):
+    """A table as the figures read it (a wave run's '' detection and NaN N, n come back as NaN)."""
+    return pd.read_csv(io.StringIO(df.to_csv(index=False)))
+
+
+WAVE_ID = {"N": np.nan, "n": np.nan, "detection": "", "solver": "wave"}
+
+
+def wave_counts(delta_es, hs, n_i=None):
+    rows = []
+    for h in hs:
+        for de in delta_es:
+            rows.append({"run": len(rows), "delta_e": de, **WAVE_ID, "h_um": h,
+                         "N_i": int(n_i(h, de) if n_i else 100 + 40 * np.sin(7 * de)), "N_c": 20,
+                         "status": "complete"})
+    return csv_roundtrip(pd.DataFrame(rows))
+
+
+def test_identity_and_labels_of_both_solvers():
+    wave_row = wave_counts([0.5], [200]).iloc[0]
+    assert identity_of(wave_row)["h_um"] == 200 and identity_of(wave_row)["detection"] == ""
+    assert resolution_label(wave_row) == "h = 0.2 mm"
+    assert resolution_label({"delta_e": 0.5, "N": 200, "n": 100, "detection": "refined"}) == \
+        "N = 200, n = 100 (refined)"
+    wave_run = Run({"solver": "wave", "delta_e": 0.5, "h_m": 2e-4}, {})
+    assert identity_of(wave_run)["h_um"] == 200 and resolution_label(wave_run) == "h = 0.2 mm"
+    attrs = {"delta_e": 0.5, "detection": "", "h_um": 1000, "solver": "wave"}    # spectra.h5 run attrs
+    assert resolution_label(attrs) == "h = 1 mm"
+    c = wave_counts([0.5, 1.0], [1000, 200])
+    assert _match(c, wave_run)["run"].tolist() == [2]
+    wave_sweep = wave_spec(h_um=[4000, 200], series={"quantities": ["Ue2"], "t0_ms": 0, "t1_ms": 10, "sample_dt_s": 8e-6})
+    cap = caption(wave_sweep)
+    assert cap.startswith("wave solver (exact transport, h = 4, 0.2 mm, energy-conserving contact)")
+    assert "0–50 kHz" in cap and "N=" not in cap
+    assert caption(spec()).startswith("modal method (N = 40, n = 100, refined events): $a_1$=0.2 m")
+
+
+@pytest.mark.parametrize("solver", ["modal", "wave"])
+def test_fig04(monkeypatch, solver):
+    if solver == "modal":
+        sw = {"Np": spec(N=[1, 10, 40], detection="paper"), "np": spec(n=[10, 100], detection="paper"),
+              "Nr": spec(N=[1, 10, 40]), "nr": spec(n=[10, 100])}
+        tables = {}
+        for sid, sp in sw.items():
+            rows = [{"run": k, "delta_e": 0.5, "N": N, "n": n, "detection": sp["detection"], "N_i": 10 + N + n // 10,
+                     "N_c": 20, "status": "complete"} for k, (N, n) in
+                    enumerate((N, n) for N in sp["N"] for n in sp["n"])]
+            tables[(sid, "counts")] = csv_roundtrip(pd.DataFrame(rows))
+        fig = fig04.draw(make_ctx(monkeypatch, "fig04", sw, tables=tables))
+        assert len(fig.axes) == 2 and fig.axes[0].get_xlabel().startswith("number of modes N")
+        assert "paper/refined events" in fig._suptitle.get_text()
+        check_solver_named(fig, "modal")
+    else:
+        ws = wave_spec(h_um=[4000, 2000, 1000])
+        tables = {("w", "counts"): wave_counts([0.5], [4000, 2000, 1000], n_i=lambda h, de: 1e6 / h)}
+        ctx = make_ctx(monkeypatch, "fig04", {"w": ws}, tables=tables)
+        ctx.order = ["w"] * 4                             # the four modal entries resolve to one wave sweep
+        fig = fig04.draw(ctx)
+        ax = fig.axes[0]
+        assert ax.get_xscale() == "log" and ax.get_xlabel().startswith("cell width h (mm)")
+        assert [t.get_text().split("\n")[0] for t in ax.get_xticklabels()] == ["4", "2", "1"]
+        assert ax.get_xlim()[0] > ax.get_xlim()[1]       # finer grids to the right
+        ni = [ln for ln in ax.get_lines() if "N_i" in ln.get_label()][0]
+        assert list(ni.get_xdata()) == [4.0, 2.0, 1.0] and list(ni.get_ydata()) == [250, 500, 1000]
+        note = " ".join(t.get_text() for a in fig.axes for t in a.texts)
+        assert "no wave analogue" in note and "×4.00" in note and "stays at 20" in note
+        check_solver_named(fig, "wave", "h = 4, 2, 1 mm", allowed=("no wave analogue",))
+    assert all(has_data(a) for a in fig.axes if a.axison)
+    fig.canvas.draw()
+    plt.close(fig)
+
+
+def test_fig05_wave(monkeypatch):
+    sw = {"c": wave_spec(delta_e=[0.0, 1.0, 2.0, 3.0]), "z1": wave_spec(delta_e=[0.6, 0.605, 0.61]),
+          "z2": wave_spec(delta_e=[1.9, 1.905, 1.91])}
+    tables = {(sid, "counts"): wave_counts(sp["delta_e"], [1000]) for sid, sp in sw.items()}
+    fig = fig05.draw(make_ctx(monkeypatch, "fig05", sw, labels={"c": "coarse", "z1": "zoom1", "z2": "zoom2"},
+                              tables=tables))
+    assert len(fig.axes) == 4 and all(has_data(ax) for ax in fig.axes)
+    assert [t.get_text() for t in fig.axes[0].get_legend().get_texts()] == ["h = 1 mm"]
+    assert "h = 1 mm" in fig.axes[2].get_title()
+    check_solver_named(fig, "wave", "h = 1 mm")
+    plt.close(fig)
+
+
+def wave_spectra_ctx(monkeypatch, name, by, values):
+    """spectra_ctx with wave runs: spectra attrs {delta_e, detection '', h_um, solver}, peaks with NaN N, n."""
+    ctx = spectra_ctx(monkeypatch, name, by, values)
+    sp, pk = ctx.spectra("s"), ctx.table("s", "peaks")
+    new_sp = {}
+    for (k, q), (f, a, attrs) in sp.items():
+        h = int(attrs["N"]) * 100 if by == "N" else 1000
+        new_sp[(k, q)] = (f, a, {"delta_e": attrs["delta_e"], "detection": "", "h_um": h, "solver": "wave"})
+    pk = pk.assign(**WAVE_ID, h_um=[new_sp[(k, "Ue2")][2]["h_um"] for k in pk.run])
+    sw = {"s": wave_spec(delta_e=[1.9] if by == "N" else list(values),
+                         h_um=sorted({a[2]["h_um"] for a in new_sp.values()}, reverse=True))}
+    return make_ctx(monkeypatch, name, sw, tables={("s", "peaks"): csv_roundtrip(pk)}, spectra={"s": new_sp})
+
+
+def test_fig07_wave(monkeypatch):
+    fig = fig07.draw(wave_spectra_ctx(monkeypatch, "fig07", "N", [40, 20, 10]))   # h = 4, 2, 1 mm
+    spec_axes, axn = fig.axes[:3], fig.axes[3]
+    titles = [ax.get_legend().get_title().get_text() for ax in spec_axes]
+    assert titles == ["(a) h = 4 mm", "(b) h = 2 mm", "(c) h = 1 mm"]           # coarse to fine
+    assert axn.get_xlabel().startswith("cell width h (mm)") and axn.get_xscale() == "log"
+    assert axn.get_xlim()[0] > axn.get_xlim()[1]
+    assert all(has_data(ax) for ax in fig.axes)
+    check_solver_named(fig, "wave", "h = 4, 2, 1 mm")
+    plt.close(fig)
+
+
+def test_fig10_wave(monkeypatch):
+    fig = fig10.draw(wave_spectra_ctx(monkeypatch, "fig10", "delta_e", [0.3, 1.0, 1.9]))
+    assert len(fig.axes) == 3 and all(has_data(ax) for ax in fig.axes)
+    assert "$f_2$" in [t.get_text() for t in fig.axes[1].texts]
+    check_solver_named(fig, "wave", "h = 1 mm")
+    plt.close(fig)
+
+
+def test_peak_labels_avoid_other_markers():
+    """A label is lifted (leader line) or dropped rather than printed over another peak's marker."""
+    from matplotlib.text import Text
+
+    from cylimpact.figures.analysis_helpers import label_peaks
+
+    fig, ax = plt.subplots(figsize=(9, 2.5))
+    f, a = np.array([2000.0, 2100.0, 8000.0]), np.array([1e-2, 2e-2, 1.0])
+    ax.semilogy([0, 20000], [1e-5, 10])
+    ax.set_xlim(0, 20000)
+    ax.set_ylim(1e-5, 10)
+    done = label_peaks(ax, f, a, ["$3f_1$−$f_2$", "", "$f_1$"])
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    px, py = ax.transData.transform((f[1], a[1]))
+    for t in ax.texts:
+        b = Text.get_window_extent(t, r)                    # the text itself, without a leader line
+        assert not (b.x0 - 2 < px < b.x1 + 2 and b.y0 - 2 < py < b.y1 + 2), f"{t.get_text()} covers the 2100 Hz peak"
+    assert 2 in done
+    plt.close(fig)
+
+
+@pytest.mark.parametrize("mod", [fig12, fig13])
+def test_fig12_fig13_wave(monkeypatch, mod):
+    ctx = embed_ctx(monkeypatch, mod.__name__.rsplit(".", 1)[1])
+    for r in ctx.runs("s"):
+        r.params = {"solver": "wave", "delta_e": r.params["delta_e"], "h_m": 1e-3}
+    ctx.sweeps["s"] = wave_spec(delta_e=[0.3, 1.0, 1.9], t_end_ms=62,
+                                series={"quantities": ["Ue2"], "t0_ms": 5, "t1_ms": 62, "sample_dt_s": 9.6e-6})
+    fig = mod.draw(ctx)
+    assert len([ax for ax in fig.axes if ax.name == "3d"]) == 3
+    check_solver_named(fig, "wave", "h = 1 mm")
+    plt.close(fig)
+
+
+def test_fig14_wave(monkeypatch):
+    des = [0.3, 1.0]
+    dim = csv_roundtrip(pd.DataFrame({
+        "run": range(2), "delta_e": des, **WAVE_ID, "h_um": 1000, "n_points": 20000, "lag_samples": 9,
+        "tau_s": 8.64e-5, "t_start_s": 0.1, "D1": [2.05, np.nan], "D1_err": [0.05, np.nan], "D2": [2.0, 2.2],
+        "D2_err": [0.04, 0.05], "D2_nolds": [2.01, 2.22], "D1_ge_D2": ["yes", "not compared"],
+        "status": "complete"}))
+    d1 = [2.05, np.nan]
+    curves = {k: {"attrs": {"delta_e": de}, "D1": _curve(de, d1[k]), "D2": _curve(de, 2.0)} for k, de in enumerate(des)}
+    sw = {"s": wave_spec(delta_e=des, t_end_ms=200,
+                         series={"quantities": ["Ue2"], "t0_ms": 5, "t1_ms": 200, "sample_dt_s": 9.6e-6})}
+    fig = fig14.draw(make_ctx(monkeypatch, "fig14", sw, tables={("s", "dimension"): dim}, curves={"s": curves}))
+    assert len(fig.axes) == 3 and has_data(fig.axes[0])
+    check_solver_named(fig, "wave", "h = 1 mm")
     plt.close(fig)

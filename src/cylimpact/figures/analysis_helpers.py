@@ -18,6 +18,7 @@ import pandas as pd
 
 from cylimpact.analysis.embedding import delay_embed, tau_to_samples
 from cylimpact.analysis.spectra import f1_f2, name_peaks, name_tolerance  # noqa: F401  (re-exported for the figures)
+from cylimpact.figures.resolution import coarse_to_fine
 
 F_T, F_O, F_I = 2052.6, 1523.9, 2608.9          # Hz
 F_T3 = 12738.6                                  # Hz, third root of the total cylinder
@@ -112,23 +113,31 @@ def label_peaks(ax, freqs, amps, names, obstacles=(), fontsize=7, max_levels=4):
 
     Peaks are placed in order of decreasing amplitude; each label tries up to
     ``max_levels`` heights and is dropped if every one leaves the axes or overlaps
-    an earlier label or one of the ``obstacles`` (artists, e.g. a text box).  Call
-    after the figure layout and the axis limits are final.
+    an earlier label, another peak's marker (the caller marks every peak) or one of
+    the ``obstacles`` (artists, e.g. a text box).  Call after the figure layout and
+    the axis limits are final.
     """
+    from matplotlib.transforms import Bbox
+
     r = ax.figure.canvas.get_renderer()
     ax_bb = ax.get_window_extent(r)
     boxes = [o.get_window_extent(r) for o in obstacles]
+    # every peak's marker (drawn by the caller at each peak) is an obstacle for the other peaks' labels
+    rad = 0.5 * 3.5 * ax.figure.dpi / 72.0
+    pts = ax.transData.transform(np.column_stack([np.asarray(freqs, float), np.asarray(amps, float)]))
+    markers = [Bbox.from_extents(x - rad, y - rad, x + rad, y + rad) for x, y in pts]
     done = []
     for i in np.argsort(-np.asarray(amps, float)):
         if not names[i]:
             continue
+        others = [m for j, m in enumerate(markers) if j != i]
         for lev in range(max_levels):
             kw = dict(xytext=(0, 4 + 9 * lev), textcoords="offset points", ha="center", va="bottom",
                       fontsize=fontsize)
             ann = ax.annotate(names[i], (freqs[i], amps[i]), **kw)   # measured without its leader line
             bb = ann.get_window_extent(r)
             inside = (bb.x0 >= ax_bb.x0 and bb.x1 <= ax_bb.x1 and bb.y1 <= ax_bb.y1)
-            if inside and not any(bb.overlaps(b) for b in boxes):
+            if inside and not any(bb.overlaps(b) for b in boxes) and not any(bb.overlaps(m) for m in others):
                 boxes.append(bb)
                 done.append(int(i))
                 if lev:
@@ -298,13 +307,19 @@ def spectrum_inputs(ctx, sort_by):
     """What a spectrum figure reads: (options, quantity, f_max, sweep id, spec, spectra, peaks, runs).
 
     runs: the run indices having a spectrum of the quantity, sorted by the attribute `sort_by`
-    ('N' or 'delta_e'); options: quantity (default Ue2), f_max_hz (default 20 kHz)."""
+    ('delta_e', or 'resolution': coarse to fine, N ascending or h descending, for either solver);
+    options: quantity (default Ue2), f_max_hz (default 20 kHz)."""
     opt = ctx.entry.get("options") or {}
     q = opt.get("quantity", "Ue2")
     f_max = float(opt.get("f_max_hz", 20000.0))
     sid = ctx.order[0]
     sp = ctx.spectra(sid)
-    runs = sorted({k for (k, qq) in sp if qq == q}, key=lambda k: (float(sp[(k, q)][2][sort_by]), k))
+
+    def key(k):
+        attrs = sp[(k, q)][2]
+        return (coarse_to_fine(attrs) if sort_by == "resolution" else float(attrs[sort_by]), k)
+
+    runs = sorted({k for (k, qq) in sp if qq == q}, key=key)
     if not runs:
         raise ValueError(f"{ctx.name}: no {q} spectra in sweep {sid}")
     return opt, q, f_max, sid, ctx.sweeps[sid], sp, ctx.table(sid, "peaks"), runs

@@ -9,7 +9,8 @@ N_i, N_c are printed in it.
 
 The paper's caption gives a1, b1, b2 and Δe = 0 for (a) and (b), and a1, b2, α = 0, Δe = 0.5,
 N = 150 for (c) and (d) (physics notes §8): every parameter of a panel that the caption does
-not state, or states differently, is listed on the figure as "our choice".
+not state, or states differently, is listed on the figure as "our choice".  A wave-solver panel
+states its cell width h there (the caption's N is the modal method's).
 
 options (config entry `options`, all optional):
   caption_values : {label: {param: value}} the paper's caption values per panel label,
@@ -25,6 +26,7 @@ import numpy as np
 from cylimpact.figures.series_helpers import (UE1_COLOR, UE2_COLOR, all_runs, cluster_rule_text, count_text,
                              counts_row, fill_p2e, headroom, line, mark_stop, ms, run_params, shade_clusters,
                              status_note)
+from cylimpact.figures.resolution import h_mm, merged_spec, solver_of, solver_text
 from cylimpact.figures.style import UNITS
 
 #: The values the paper's Fig. 2 caption states for each panel (physics notes §8).
@@ -38,18 +40,31 @@ _NAMES = {"a1": "$a_1$", "b1": "$b_1$", "b2": "$b_2$", "alpha": "α", "delta_e":
 
 
 def our_choices(label, spec, run, caption_values=None) -> list[str]:
-    """Panel parameters the caption omits or states differently, as 'name=value (paper: x)'."""
+    """Panel parameters the caption omits or states differently, as 'name=value (paper: x)'.
+
+    The caption's N (modes per cylinder) is the modal method's; a wave-solver panel states its
+    cell width instead ('h=1 mm (wave solver; caption: 150 modes)')."""
     paper = (caption_values or PAPER_CAPTION).get(label, {})
     p = run_params(run)
+    wave = p["solver"] == "wave"
     actual = {**spec["radii"], "alpha": spec["alpha"], "delta_e": p["delta_e"], "N": p["N"]}
     out = []
     for key in ("a1", "b1", "b2", "alpha", "delta_e", "N"):
         val = actual[key]
-        if key not in paper:
+        if key == "N" and wave:
+            out.append(f"h={h_mm(p['h_um'])} mm (wave solver" + (f"; caption: {paper['N']:g} modes)"
+                                                                  if "N" in paper else ")"))
+        elif key not in paper:
             out.append(f"{_NAMES[key]}={val:g} (not in caption)")
         elif not np.isclose(float(paper[key]), float(val)):
             out.append(f"{_NAMES[key]}={val:g} (caption: {paper[key]:g})")
     return out
+
+
+def _resolution(run) -> str:
+    """'N=30, n=100' (modal, as the panel titles always read) or 'h=1 mm' (wave)."""
+    p = run_params(run)
+    return f"h={h_mm(p['h_um'])} mm" if p["solver"] == "wave" else f"N={p['N']}, n={p['n']}"
 
 
 def draw_block(fig, gs_cell, ctx, sid, k, run, label, opts, show_xlabel=True):
@@ -85,7 +100,7 @@ def draw_block(fig, gs_cell, ctx, sid, k, run, label, opts, show_xlabel=True):
     r = spec["radii"]
     notes = our_choices(label, spec, run, opts.get("caption_values"))
     axes[0].set_title(f"({label}) $a_1$={r['a1']}, $b_1$={r['b1']}, $b_2$={r['b2']} m, Δe={p['delta_e']:g} m³/N, "
-                      f"N={p['N']}, n={p['n']}{status_note(run)}\n"
+                      f"{_resolution(run)}{status_note(run)}\n"
                       + ("our choice: " + ", ".join(notes) if notes else "all parameters as in the paper's caption"),
                       loc="left", fontsize=8)
     ct = count_text(counts_row(ctx, sid, run))
@@ -112,10 +127,14 @@ def draw(ctx):
     for j, ((sid, k, run), lab) in enumerate(zip(items, labels)):
         draw_block(fig, gs[j // ncol, j % ncol], ctx, sid, k, run, lab, opts)
     spec0 = ctx.sweeps[ctx.order[0]]
-    det = "/".join(dict.fromkeys(ctx.sweeps[s]["detection"] for s in ctx.order))
+    if solver_of(spec0) == "wave":
+        hs = merged_spec([ctx.sweeps[s] for s in dict.fromkeys(ctx.order)])
+        how = f"{solver_text(hs)}, α={spec0['alpha']} 1/s"
+    else:
+        det = "/".join(dict.fromkeys(ctx.sweeps[s]["detection"] for s in ctx.order))
+        how = f"modal method, {det} event detection, α={spec0['alpha']} 1/s, n={','.join(map(str, spec0['n']))}"
     fig.suptitle("Fig. 2 — sample responses: $U_{e2}$ (top), $U_{e1}-\\Delta_e$ (middle), $P_{2e}$ (bottom) "
-                 f"for cases (a)–(d); {det} event detection, α={spec0['alpha']} 1/s, "
-                 f"n={','.join(map(str, spec0['n']))}\n"
+                 f"for cases (a)–(d); {how}\n"
                  "bars under each $P_{2e}$ axis: contact intervals from the event table; "
                  + cluster_rule_text(ctx), fontsize=9)
     return fig

@@ -48,17 +48,36 @@ def pick_cluster(cl, wanted: int):
 def label_levels(x, min_sep=0.022, max_levels=4):
     """Height level (0..max_levels-1) of each label at axis fraction x so that labels on one level
     are at least min_sep apart (greedy; falls back to cycling when too crowded)."""
+    return _levels(x, min_sep, max_levels)[0]
+
+
+def _levels(x, min_sep, max_levels):
+    """(levels, crowded): the greedy levels of label_levels, and whether some label had to cycle."""
     last = [-np.inf] * max_levels
-    out = []
+    out, crowded = [], False
     for j, xi in enumerate(x):
         for lev in range(max_levels):
             if xi - last[lev] >= min_sep:
                 break
         else:
-            lev = j % max_levels
+            lev, crowded = j % max_levels, True
         last[lev] = xi
         out.append(lev)
-    return out
+    return out, crowded
+
+
+def numbered_labels(x, min_sep=0.022, max_levels=4, strides=(1, 2, 5, 10, 20, 50, 100)):
+    """(indices, levels, stride): which sub-impacts get a number so that no two numbers overprint.
+
+    Every sub-impact is numbered when the greedy levels fit; otherwise only the first and every
+    stride-th one (the smallest stride of `strides` that fits), the others keep their marker line."""
+    x = np.asarray(x, float)
+    for stride in strides:
+        idx = [j for j in range(x.size) if j == 0 or (j + 1) % stride == 0]
+        lev, crowded = _levels(x[idx], min_sep, max_levels)
+        if not crowded:
+            return idx, lev, stride
+    return idx, lev, stride
 
 
 def draw(ctx):
@@ -74,7 +93,7 @@ def draw(ctx):
         raise FileNotFoundError(f"fig03 needs results/analysis/{sid}/clusters.csv (rule counts)")
     row, note = pick_cluster(cl, wanted)
 
-    fig, axes = plt.subplots(3, 1, figsize=(8.5, 7.2), sharex=True)
+    fig, axes = plt.subplots(3, 1, figsize=(8.5, 7.2), sharex=True, layout="constrained")
     if row is None:
         t0, t1 = 0.0, float(ms(s["t"][-1]))
     else:
@@ -101,16 +120,18 @@ def draw(ctx):
             ax.axvspan(a, max(b, a + 1e-4), color="0.82", lw=0, zorder=0)
     n_sub = 0
     n_levels = 1
+    stride = 1
     if row is not None:
         c0, c1 = float(row["t_start_s"]) * 1e3, float(row["t_end_s"]) * 1e3
         mine = (ti >= c0 - 1e-9) & (ti <= c1 + 1e-9)
         n_sub = int(mine.sum())
         ymax = np.nanmax(s["P2e"][sel]) if "P2e" in s and sel.any() else 1.0
         trans = axes[2].get_xaxis_transform()
-        levels = label_levels((ti[mine] - t0) / (t1 - t0), min_sep=0.022)
-        for j, (a, lev) in enumerate(zip(ti[mine], levels)):
+        idx, levels, stride = numbered_labels((ti[mine] - t0) / (t1 - t0), min_sep=0.022)
+        for a in ti[mine]:
             axes[2].axvline(a, color="k", lw=0.5, ls=":", zorder=1)
-            axes[2].text(a, 1.02 + 0.075 * lev, str(j + 1), transform=trans, ha="center", va="bottom",
+        for j, lev in zip(idx, levels):
+            axes[2].text(ti[mine][j], 1.02 + 0.075 * lev, str(j + 1), transform=trans, ha="center", va="bottom",
                          fontsize=7, clip_on=False)
         n_levels = int(max(levels, default=0)) + 1
         for ax in axes:
@@ -130,7 +151,10 @@ def draw(ctx):
                       f"(paper: cluster 21 of {PAPER_CLUSTERS} in Fig. 2(c), {PAPER_SUBIMPACTS} sub-impacts); "
                       f"this run: N_c = {len(cl)} clusters in 0–{p['t_stop_s'] * 1e3:g} ms",
                       fontsize=8.5, loc="left")
-    axes[2].set_title(f"numbers: sub-impacts of the cluster (impact times from the event table); grey: contact "
+    nth = {2: "2nd", 3: "3rd"}.get(stride, f"{stride}th")
+    numbers = ("numbers: sub-impacts of the cluster (impact times from the event table)" if stride == 1 else
+               f"numbers: the first and every {nth} sub-impact of the cluster (dotted: all; times from the event table)")
+    axes[2].set_title(f"{numbers}; grey: contact "
                       f"intervals; dashed: cluster start/end\ndots: samples every {dt_us:.2g} µs"
                       + (f"; {short} contact(s) shorter than one sample (visible only as grey lines)"
                          if short else ""),
@@ -138,5 +162,4 @@ def draw(ctx):
     fig.suptitle("Fig. 3 — enlargement of the 21st impact cluster of Fig. 2(c)\n"
                  + caption_lines(spec, f"Δe={p['delta_e']:g} m³/N; " + cluster_rule_text(ctx), width=130),
                  fontsize=8.5)
-    fig.tight_layout()
     return fig

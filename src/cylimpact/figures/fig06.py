@@ -1,8 +1,9 @@
 """Fig. 6: P2e for N = 1, 2 and 200 modes per cylinder at Δe = 0.1, stacked on one time axis.
 
-One axis per run of the entry's sweeps (config order; inside a sweep N ascending as in
-config.sweep_runs), all sharing the time axis and the P2e range so that the pressure levels
-can be compared.  P2e is a filled area; the contact intervals of the event table are a rug
+One axis per run of the entry's sweeps (config order; inside a sweep the resolutions in config
+order as in config.sweep_runs: modal N ascending, wave cell width h as listed, coarse to fine),
+all sharing the time axis and the P2e range so that the pressure levels can be compared.  Wave
+rows state h, the cells of each cylinder and the step dt = h/C instead of N and n.  P2e is a filled area; the contact intervals of the event table are a rug
 under each zero line; N_i and N_c (counts.csv) are printed in each axis.
 
 options (config entry `options`, all optional):
@@ -16,7 +17,20 @@ import matplotlib.pyplot as plt
 
 from cylimpact.figures.series_helpers import (all_runs, caption_lines, cluster_rule_text, count_text, counts_row, fill_p2e,
                              headroom, ms, run_params, status_note, stuck_note)
+from cylimpact.figures.resolution import h_mm, solver_of
 from cylimpact.figures.style import UNITS
+
+
+def _row_title(run) -> str:
+    """'N = 40 modes per cylinder (n = 100, Δe = 0.1 m³/N)' or
+    'h = 1 mm: 200 + 200 cells, dt = h/C = 0.2 µs (Δe = 0.1 m³/N)'."""
+    p = run_params(run)
+    if p["solver"] == "wave":
+        q = run.params
+        cells = (f": {int(q['cells_inner'])} + {int(q['cells_outer'])} cells, dt = h/C = {float(q['dt_s']) * 1e6:.3g} µs"
+                 if "cells_inner" in q and "dt_s" in q else "")
+        return f"h = {h_mm(p['h_um'])} mm{cells} (Δe = {p['delta_e']:g} m³/N)"
+    return f"N = {p['N']} modes per cylinder (n = {p['n']}, Δe = {p['delta_e']:g} m³/N)"
 
 
 def draw(ctx):
@@ -34,8 +48,7 @@ def draw(ctx):
         if "P2e" in s:
             fill_p2e(ax, s["t"], s["P2e"], run=run)
         ax.set_ylabel(UNITS["P2e"])
-        ax.set_title(f"N = {p['N']} modes per cylinder (n = {p['n']}, Δe = {p['delta_e']:g} m³/N)"
-                     f"{status_note(run)}", loc="left", fontsize=8.5)
+        ax.set_title(f"{_row_title(run)}{status_note(run)}", loc="left", fontsize=8.5)
         ct = count_text(counts_row(ctx, sid, run))
         stuck = stuck_note(run)
         if stuck:
@@ -48,7 +61,9 @@ def draw(ctx):
     axes[-1].set_xlim(*win)
     axes[-1].set_xlabel(UNITS["t"], labelpad=6)
     spec = ctx.sweeps[ctx.order[0]]
-    fig.suptitle("Fig. 6 — interface pressure $P_{2e}(t)$ for increasing numbers of modes N at Δe = 0.1 m³/N\n"
+    what = "decreasing cell widths h" if solver_of(spec) == "wave" else "increasing numbers of modes N"
+    des = sorted({float(r.params["delta_e"]) for _, _, r in items})
+    fig.suptitle(f"Fig. 6 — interface pressure $P_{{2e}}(t)$ for {what} at Δe = {', '.join(f'{d:g}' for d in des)} m³/N\n"
                  + caption_lines(spec, cluster_rule_text(ctx), width=120)
                  + "\nbars under each axis: contact intervals (event table)", fontsize=8.5)
     fig.tight_layout(h_pad=1.6)

@@ -4,9 +4,10 @@ Two panels: U_e1 against its velocity dU_e1/dt (outer surface of the inner cylin
 against dU_e2/dt (inner surface of the outer cylinder), from the stored series V1, V2.  Only
 samples at t >= max(series t0, analysis.transient_ms) are drawn (the cut is printed on the
 figure).  The trajectory is a thin semi-transparent line; velocities are shown in units of
-10^3 m^3/(N s).  The series is sampled every `series.every` steps, so the high modes (up to
-~N C / (2 (b2 − a1)) Hz) make the velocity jagged at the sampling scale; the black dot is the
-first drawn sample.
+10^3 m^3/(N s).  The series is sampled every `series.every` modal steps (wave solver: every
+`series.sample_dt_s`, after its anti-alias FIR), so the high modes (modal: up to
+~N C / (2 (b2 − a1)) Hz; wave: up to the pass band) make the velocity jagged at the sampling
+scale; the black dot is the first drawn sample.
 
 Only the first run of each sweep is drawn (one row per run if the entry lists several).
 
@@ -20,9 +21,16 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
+from cylimpact.figures.resolution import h_mm
 from cylimpact.figures.series_helpers import UE1_COLOR, UE2_COLOR, all_runs, caption_lines, ms, run_params, status_note
 
 VEL_SCALE = 1e3
+
+
+def _res(run) -> str:
+    """'N = 40' (modal, as the panel titles always read) or 'h = 1 mm' (wave)."""
+    p = run_params(run)
+    return f"h = {h_mm(p['h_um'])} mm" if p["solver"] == "wave" else f"N = {p['N']}"
 
 
 def draw(ctx):
@@ -49,10 +57,10 @@ def draw(ctx):
             ax.set_ylabel(rf"$\dot U_{{e{name}}}$ ($10^3$ m$^3$/(N s))")
             where = "outer surface of the inner cylinder" if name == "1" else "inner surface of the outer cylinder"
             ax.set_title(f"({'a' if name == '1' else 'b'}) $U_{{e{name}}}$ vs its velocity — {where}\n"
-                         f"Δe = {p['delta_e']:g} m³/N, N = {p['N']}, t = {cut:g}–{float(t[-1]):g} ms "
+                         f"Δe = {p['delta_e']:g} m³/N, {_res(run)}, t = {cut:g}–{float(t[-1]):g} ms "
                          f"({sel.size} samples){status_note(run)}", fontsize=8)
     spec = ctx.sweeps[ctx.order[0]]
     fig.suptitle("Fig. 9 — displacement–velocity phase portraits after the transient\n"
-                 + caption_lines(spec, width=140), fontsize=8.5)
+                 + caption_lines(spec, width=150), fontsize=8.5)
     fig.tight_layout()
     return fig

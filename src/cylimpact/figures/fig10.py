@@ -31,7 +31,7 @@ import numpy as np
 from cylimpact.figures.analysis_helpers import (analysed_from_ms, display_band, f1_f2, label_peaks, log_limits,
                                                 mark_base_freqs, name_tolerance, peak_names)
 from cylimpact.figures.analysis_helpers import spectrum_inputs
-from cylimpact.figures.style import UNITS, caption
+from cylimpact.figures.style import UNITS, caption_lines
 
 QNAME = {"Ue1": "$U_{e1}$", "Ue2": "$U_{e2}$"}
 
@@ -76,8 +76,8 @@ def draw(ctx):
     t_cut = analysed_from_ms(pk, ctx.analysis.get("transient_ms", "?"))
     fig.suptitle(f"Fig. 10 — spectra of {QNAME[q]} along the route periodic → quasi-periodic → chaotic; "
                  "$f_1$ = largest peak in 1–3 kHz, $f_2$ = largest non-harmonic peak in (1.25, 2.5) $f_1$\n"
-                 + caption(spec, f"Hann window, analysed from t = {t_cut} ms to {spec['t_end_ms']} ms, "
-                                 f"resolution {res:.3g} Hz"), fontsize=8)
+                 + caption_lines(spec, f"Hann window, analysed from t = {t_cut} ms to {spec['t_end_ms']} ms, "
+                                       f"resolution {res:.3g} Hz", width=150), fontsize=8)
     fig.tight_layout(h_pad=0.4)
     for ax, shown, names, obstacles in todo:      # labels last: they need the final layout
         fr, am = shown.freq_hz.to_numpy(), shown.amplitude.to_numpy()

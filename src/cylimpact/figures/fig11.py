@@ -33,7 +33,8 @@ import numpy as np
 from matplotlib.patches import Rectangle
 from scipy.ndimage import maximum_filter1d, minimum_filter1d
 
-from cylimpact.figures.series_helpers import UE2_COLOR, all_runs, caption_lines, contact_intervals, line, ms, run_params, status_note
+from cylimpact.figures.series_helpers import (UE2_COLOR, all_runs, caption_lines, contact_intervals, line, ms, run_params,
+                                             run_resolution, status_note)
 from cylimpact.figures.style import UNITS
 
 WEAK, STRONG = "#fee0b6", "#f1a340"
@@ -132,7 +133,7 @@ def draw(ctx):
             for axx in ax_row:
                 axx.vlines(ti, -0.09, -0.02, transform=axx.get_xaxis_transform(), color="k", lw=0.6, clip_on=False)
         ax.set_ylabel(UNITS["Ue2"])
-        ax.set_title(f"Δe = {p['delta_e']:g} m³/N (N = {p['N']}, n = {p['n']}){status_note(run)}", loc="left",
+        ax.set_title(f"Δe = {p['delta_e']:g} m³/N ({run_resolution(run)}){status_note(run)}", loc="left",
                      fontsize=8.5)
         for axx in ax_row:
             axx.tick_params(axis="x", pad=8)

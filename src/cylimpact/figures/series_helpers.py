@@ -7,19 +7,19 @@ Everything here is about drawing long, dense series fast and legibly:
 * `fill_p2e` draws the interface pressure as a filled area between 0 and P2e (a line of
   thousands of narrow spikes is unreadable), with the contact intervals from the event
   table as a thin rug (contacts shorter than the sampling step are then still visible);
-* `contact_intervals`, `run_label`, `counts_row` read the run's event table and the
-  counts CSV;
+* `contact_intervals`, `counts_row` read the run's event table and the counts CSV (rows matched
+  by the run's identity, for either solver: `run_params`, `run_resolution`);
 * `caption_lines` wraps `style.caption` onto lines that fit the figure width.
 """
 
 from __future__ import annotations
 
-import textwrap
 
 import numpy as np
 
 from cylimpact.analysis.sweep import contacts
-from cylimpact.figures.style import caption
+from cylimpact.figures.resolution import identity_of, resolution_label
+from cylimpact.figures.style import caption, caption_lines  # noqa: F401  (caption_lines re-exported)
 
 P2E_COLOR = "#b2182b"
 UE1_COLOR = "#2166ac"
@@ -118,15 +118,23 @@ def line(ax, t_s, y, max_points=6000, **kw):
 
 
 def _match(df, run):
-    """Rows of an analysis table (counts or clusters) that belong to `run`, matched by its parameters.
+    """Rows of an analysis table (counts or clusters) that belong to `run`, matched by its identity
+    (delta_e and the solver's resolution: N, n, detection or h_um; resolution.identity_of).
 
     Matching by parameters, not by the table's `run` index: ctx.runs() lists the simulation files
     sorted by name (N1, N200, N2, ...), which need not be the order the analysis rule read them in.
     """
-    p = run_params(run)
-    m = (np.isclose(df["delta_e"].astype(float), p["delta_e"], rtol=0, atol=1e-12)
-         & (df["N"].astype(int) == p["N"]) & (df["n"].astype(int) == p["n"])
-         & (df["detection"].astype(str) == p["detection"]))
+    p = identity_of(run)
+    m = np.isclose(df["delta_e"].astype(float), p["delta_e"], rtol=0, atol=1e-12)
+    solver = df["solver"].fillna("modal").astype(str) if "solver" in df else None
+    if p["solver"] == "wave":
+        m &= (solver == "wave") if solver is not None else False
+        m &= np.isclose(df["h_um"].astype(float), p["h_um"], rtol=0, atol=0.5) if "h_um" in df else False
+    else:
+        if solver is not None:
+            m &= solver == "modal"
+        m &= ((df["N"].astype(float) == p["N"]) & (df["n"].astype(float) == p["n"])
+              & (df["detection"].astype(str) == p["detection"]))
     return df[m]
 
 
@@ -180,12 +188,6 @@ def cluster_rule_text(ctx) -> str:
     return (f"cluster = contacts separated by free flight < {g}/$f_T$" if g is not None else "")
 
 
-def caption_lines(spec, extra="", width=120) -> str:
-    """style.caption(spec, extra) wrapped to `width` characters (kept whole at commas)."""
-    text = caption(spec, extra)
-    return "\n".join(textwrap.wrap(text, width=width, break_long_words=False))
-
-
 def stuck_note(run) -> str:
     """A warning when the run is one contact that never separates (e.g. N = 1: P2e touches 0 tangentially)."""
     ti, ts = contact_intervals(run)
@@ -196,9 +198,13 @@ def stuck_note(run) -> str:
 
 
 def run_params(run) -> dict:
-    p = run.params
-    return {"delta_e": float(p["delta_e"]), "N": int(p["N"]), "n": int(p["n"]), "detection": str(p["detection"]),
-            "status": run.status, "t_stop_s": run.t_stop}
+    """The run's identity (resolution.identity_of: delta_e, solver, N, n, detection, h_um), status and t_stop."""
+    return {**identity_of(run), "status": run.status, "t_stop_s": run.t_stop}
+
+
+def run_resolution(run) -> str:
+    """'N = 40, n = 100' (modal; the form the titles always printed) or 'h = 1 mm' (wave)."""
+    return resolution_label(run, detection=False)
 
 
 def mark_stop(ax, run, t_end_ms=None):
@@ -225,8 +231,8 @@ def status_note(run) -> str:
 
 def all_runs(ctx):
     """[(sid, k, run)] over the figure's sweeps in config order (each sweep once); inside a sweep the
-    runs are put in config.sweep_runs order (N, then n, then delta_e, as listed in the spec) and k
-    is the position in that order."""
+    runs are put in config.sweep_runs order (resolution: N then n, or h; then delta_e, as listed in
+    the spec) and k is the position in that order."""
     out = []
     for sid in dict.fromkeys(ctx.order):
         spec = ctx.sweeps[sid]
@@ -237,9 +243,12 @@ def all_runs(ctx):
 
         def key(run):
             p = run_params(run)
-            return (pos(spec.get("N", []), p["N"]), pos(spec.get("n", []), p["n"]),
-                    pos(spec.get("delta_e", []) if isinstance(spec.get("delta_e"), list) else [], p["delta_e"]),
-                    p["delta_e"])
+            des = spec.get("delta_e", []) if isinstance(spec.get("delta_e"), list) else []
+            if p["solver"] == "wave":
+                res = (pos(spec.get("h_um", []), p["h_um"]), 0)
+            else:
+                res = (pos(spec.get("N", []), p["N"]), pos(spec.get("n", []), p["n"]))
+            return (*res, pos(des, p["delta_e"]), p["delta_e"])
 
         for k, run in enumerate(sorted(ctx.runs(sid), key=key)):
             out.append((sid, k, run))

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib
 import re
+import textwrap
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -14,6 +15,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from cylimpact.config.sweeps import resolutions, sweep_chunks  # noqa: E402
+from cylimpact.figures.resolution import solver_of, solver_text  # noqa: E402,F401
 from cylimpact.io.analysis import read_dimension_curves, read_spectra  # noqa: E402
 from cylimpact.io.runs import read_sweep  # noqa: E402
 from cylimpact.io.atomic import atomic_path  # noqa: E402
@@ -73,24 +75,40 @@ class FigureContext:
 
 
 def series_passband_text(spec: dict) -> str:
-    """'series band-limited to 0-41.7 kHz' for a sweep that stores series ('' otherwise)."""
+    """'series band-limited to 0-41.7 kHz' for a sweep that stores series ('' otherwise).
+
+    Modal: the series are sampled every `every` steps of dt = ((b2 - a1)/C)/n (one band per n);
+    wave: every `sample_dt_s` (the solver's FIR keeps 0 to passband_hz(sample_dt_s))."""
     ser = spec.get("series")
     if not ser:
         return ""
-    r = spec["radii"]
-    bands = sorted({passband_hz(ser["every"] * (r["b2"] - r["a1"]) / spec["material"]["wave_speed"] / n)
-                    for n in spec["n"]})
+    if solver_of(spec) == "wave":
+        bands = [passband_hz(float(ser["sample_dt_s"]))]
+    else:
+        r = spec["radii"]
+        bands = sorted({passband_hz(ser["every"] * (r["b2"] - r["a1"]) / spec["material"]["wave_speed"] / n)
+                        for n in spec["n"]})
     return "series band-limited to 0–" + "/".join(f"{b / 1e3:.3g}" for b in bands) + " kHz"
 
 
 def caption(spec: dict, extra: str = "") -> str:
-    """The caption parameters of a sweep, for the figure title."""
+    """The caption parameters of a sweep, for the figure title: the solver and its resolution
+    (resolution.solver_text), the geometry, α, the series band and `extra`."""
     r = spec["radii"]
-    N = ",".join(map(str, spec["N"]))
-    n = ",".join(map(str, spec["n"]))
     band = series_passband_text(spec)
-    return (f"$a_1$={r['a1']} m, $b_1$={r['b1']} m, $b_2$={r['b2']} m, α={spec['alpha']} 1/s, N={N}, n={n}, "
-            f"{spec['detection']} events" + (f", {band}" if band else "") + (f", {extra}" if extra else ""))
+    return (f"{solver_text(spec)}: $a_1$={r['a1']} m, $b_1$={r['b1']} m, $b_2$={r['b2']} m, α={spec['alpha']} 1/s"
+            + (f", {band}" if band else "") + (f", {extra}" if extra else ""))
+
+
+_UNIT_GAP = re.compile(r"(?<=[0-9]) (?=(m|1/s|kHz|Hz|ms|mm|µs|m³/N)\b)")
+
+
+def caption_lines(spec, extra="", width=120) -> str:
+    """caption(spec, extra) wrapped to `width` characters (broken at spaces only, never inside
+    'band-limited'; a value and its unit stay on one line)."""
+    text = _UNIT_GAP.sub("\u00a0", caption(spec, extra))
+    lines = textwrap.wrap(text, width=width, break_long_words=False, break_on_hyphens=False)
+    return "\n".join(lines).replace("\u00a0", " ")
 
 
 def save(fig, png, pdf, provenance: dict | None = None):

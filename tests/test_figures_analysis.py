@@ -19,7 +19,7 @@ from cylimpact.figures.analysis_helpers import display_band, f1_f2, peak_names, 
 from cylimpact.figures.style import FigureContext  # noqa: E402
 from cylimpact.solvers.base import Run  # noqa: E402
 from cylimpact.analysis.spectra import amplitude_spectrum, find_spectral_peaks  # noqa: E402
-from cylimpact.figures.resolution import identity_of, resolution_label  # noqa: E402
+from cylimpact.figures.resolution import identity_of, resolution_key, resolution_label  # noqa: E402
 from cylimpact.figures.series_helpers import _match  # noqa: E402
 from cylimpact.figures.style import caption  # noqa: E402
 from figure_checks import check_solver_named  # noqa: E402
@@ -269,6 +269,9 @@ def test_identity_and_labels_of_both_solvers():
         "N = 200, n = 100 (refined)"
     wave_run = Run({"solver": "wave", "delta_e": 0.5, "h_m": 2e-4}, {})
     assert identity_of(wave_run)["h_um"] == 200 and resolution_label(wave_run) == "h = 0.2 mm"
+    assert resolution_key(wave_run) == resolution_key(wave_row) == ("wave", 200)      # a Run and its CSV row group together
+    modal_row = csv_roundtrip(counts([0.5], [40])).iloc[0]
+    assert resolution_key(modal_row) == ("modal", 40, 100, "refined") and identity_of(modal_row)["solver"] == "modal"
     attrs = {"delta_e": 0.5, "detection": "", "h_um": 1000, "solver": "wave"}    # spectra.h5 run attrs
     assert resolution_label(attrs) == "h = 1 mm"
     c = wave_counts([0.5, 1.0], [1000, 200])

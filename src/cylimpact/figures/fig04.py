@@ -18,7 +18,6 @@ from __future__ import annotations
 import textwrap
 
 import matplotlib.pyplot as plt
-import numpy as np
 from matplotlib.ticker import FixedLocator, NullLocator
 
 from cylimpact.figures.resolution import h_mm, merged_spec, solver_of

@@ -64,10 +64,6 @@ def solver_of(x) -> str:
     return identity_of(x)["solver"]
 
 
-def is_wave(x) -> bool:
-    return solver_of(x) == WAVE
-
-
 def h_mm(h_um) -> str:
     """'0.2' for 200 um (the cell width in mm, shortest exact form)."""
     return f"{float(h_um) / 1000:g}"
@@ -90,30 +86,10 @@ def resolution_key(x) -> tuple:
     return (MODAL, i["N"], i["n"], i["detection"])
 
 
-def resolution_value(x) -> float:
-    """The number a resolution axis shows: N (modal) or h in mm (wave)."""
-    i = identity_of(x)
-    return float(i["h_um"]) / 1000 if i["solver"] == WAVE else float(i["N"])
-
-
 def coarse_to_fine(x) -> float:
     """A sort key ordering resolutions from coarse to fine: N ascending, h descending."""
     i = identity_of(x)
     return -float(i["h_um"]) if i["solver"] == WAVE else float(i["N"])
-
-
-def resolution_axis_label(solver: str) -> str:
-    """The axis label of a resolution axis."""
-    return "cell width h (mm)" if solver == WAVE else "number of modes N per cylinder"
-
-
-def same_identity(a, b, atol: float = 1e-12) -> bool:
-    """Whether two runs/rows/attrs are the same run (delta_e and resolution)."""
-    ia, ib = identity_of(a), identity_of(b)
-    return abs(ia["delta_e"] - ib["delta_e"]) <= atol and resolution_key(ia) == resolution_key(ib)
-
-
-# ------------------------------------------------------------------------------------ sweeps
 
 
 def _join(values) -> str:
@@ -136,14 +112,10 @@ def solver_text(spec: dict) -> str:
     return f"modal method ({sweep_resolution_text(spec)})"
 
 
-def sweep_resolution_values(spec: dict) -> list:
-    """The resolutions of a resolved sweep in config order: N values (modal) or h_um values (wave)."""
-    return list(spec["h_um"] if spec.get("solver", MODAL) == WAVE else spec["N"])
-
-
 def merged_spec(specs: list[dict]) -> dict:
-    """The first spec with the resolution lists of all (same solver) specs merged, in first-seen
-    order (for a caption covering several sweeps); modal detections are joined with '/'."""
+    """The first spec with the resolution lists of all (same solver) specs merged, for a caption
+    covering several sweeps: wave h in first-seen order; modal N and n sorted, detections joined
+    with '/'."""
     out = dict(specs[0])
     if out.get("solver", MODAL) == WAVE:
         out["h_um"] = list(dict.fromkeys(h for s in specs for h in s["h_um"]))

@@ -9,17 +9,16 @@ Everything here is about drawing long, dense series fast and legibly:
   table as a thin rug (contacts shorter than the sampling step are then still visible);
 * `contact_intervals`, `counts_row` read the run's event table and the counts CSV (rows matched
   by the run's identity, for either solver: `run_params`, `run_resolution`);
-* `caption_lines` wraps `style.caption` onto lines that fit the figure width.
+* `caption_lines` (from style) wraps `style.caption` onto lines that fit the figure width.
 """
 
 from __future__ import annotations
-
 
 import numpy as np
 
 from cylimpact.analysis.sweep import contacts
 from cylimpact.figures.resolution import identity_of, resolution_label
-from cylimpact.figures.style import caption, caption_lines  # noqa: F401  (caption_lines re-exported)
+from cylimpact.figures.style import caption_lines  # noqa: F401  (re-exported for the figures)
 
 P2E_COLOR = "#b2182b"
 UE1_COLOR = "#2166ac"

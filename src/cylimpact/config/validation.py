@@ -140,8 +140,8 @@ def _check_chaos(cfg):
             continue
         for i, sw in enumerate(cfg["figures"][fig]["sweeps"]):
             for solver in figure_solvers(cfg, fig):
-                res = resolved_sweep(cfg, sw, solver)
-                t_b = min(res["t_end_ms"], c["t_max_ms"])
+                t_end = wave_settings(cfg, sw)["t_end_ms"] if solver == "wave" else sw["t_end_ms"]
+                t_b = min(t_end, c["t_max_ms"])
                 where = (f"'figures.{fig}.sweeps.{i}.wave.t_end_ms'" if solver == "wave" and "t_end_ms" in sw.get("wave", {})
                          else f"'figures.{fig}.sweeps.{i}.t_end_ms'")
                 start = max(c["t_perturb_ms"] + c["n_discard"] * tau, cfg["analysis"]["transient_ms"], late * t_b)

@@ -37,8 +37,8 @@ def realisation(model_of, spec, t_cut_s, de, eps, independent):
     res = simulate.run(model_of(de * (1 + eps)), spec["t_end_ms"] * 1e-3, n=int(spec["n"][0]),
                        detection=spec["detection"], max_events_per_ms=int(spec["max_events_per_ms"]),
                        series=series_spec(spec))
-    run = {"params": {**res.params, "delta_e": de, "t_stop_s": res.t_stop}, "series": res.series, "events": res.events}
-    _, peaks = spectra([run], t_cut_s)
+    res.params["delta_e"] = de          # the nominal clearance labels every realisation
+    _, peaks = spectra([res], t_cut_s)
     f1 = float(report.f1_by_delta(peaks, "Ue2").iloc[0])
     f2 = report.f2_peak(peaks, de, "Ue2", f1, independent=independent) if np.isfinite(f1) else np.nan
     return dict(delta_e=de, rel_perturbation=eps, events=int(res.events["time"].size), f1_hz=f1, f2_hz=f2,

@@ -567,7 +567,7 @@ def test_9_no_timing_in_outputs(tiny_tree):
         with h5py.File(p) as f:
             assert all("wall_s" not in f["runs"][k].attrs for k in f["runs"])
     timings = sorted((tiny_tree.wf / "results" / "benchmarks" / "runs").rglob("*.csv"))
-    assert timings and timings[0].read_text().startswith("run,delta_e,N,n,wall_s")
+    assert timings and timings[0].read_text().startswith("run,delta_e,N,n,h_um,wall_s")
 
 
 def test_9_report_reruns_when_a_benchmark_table_appears(tiny_tree, tmp_path):

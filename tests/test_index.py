@@ -25,30 +25,41 @@ def test_index_lists_every_run_of_every_figure(tiny_tree):
         rows = list(csv.DictReader(fh))
     assert list(rows[0]) == list(COLUMNS)
     cfg = load_config(tiny_tree.wf / "tiny.yaml")
-    assert len(rows) == len(run_index(cfg)) == sum(
-        len(sw["delta_e"]) * len(sw["N"] if isinstance(sw.get("N"), list) else [1])
-        for f in cfg["figures"].values() for sw in f["sweeps"])
+    assert cfg["numerics"]["solvers"] == ["modal", "wave"]
+    # every figure under both solvers: modal, one run per clearance and N; wave, one per clearance
+    # and cell width (the tiny sweeps name no h list: one width each)
+    modal = sum(len(sw["delta_e"]) * len(sw["N"] if isinstance(sw.get("N"), list) else [1])
+                for f in cfg["figures"].values() for sw in f["sweeps"])
+    wave = sum(len(sw["delta_e"]) for f in cfg["figures"].values() for sw in f["sweeps"])
+    assert len(rows) == len(run_index(cfg)) == modal + wave
+    assert sum(r["solver"] == "wave" for r in rows) == wave
     for r in rows:   # the row's file holds the run the row describes
         with h5py.File(tiny_tree.wf / r["file"]) as f:
             g = f[r["run"]]
             assert abs(g.attrs["delta_e"] - float(r["delta_e"])) < 1e-12
-            assert int(g.attrs["N"]) == int(r["N"]) and int(g.attrs["n"]) == int(r["n"])
+            if r["solver"] == "modal":
+                assert int(g.attrs["N"]) == int(r["N"]) and int(g.attrs["n"]) == int(r["n"])
+            else:
+                assert round(g.attrs["h_m"] * 1e6) == int(r["h_um"]) and r["N"] == ""
             assert json.loads(f.attrs["sweep_spec"])["geometry"] == r["geometry"]
 
 
 def test_find_by_figure_and_label_prints_the_file_and_the_run(tiny_tree):
     proc = _find(tiny_tree, "--figure", "fig02", "--label", "c")
     assert proc.returncode == 0, proc.stderr
-    (line,) = proc.stdout.strip().splitlines()
-    m = re.match(r"(results/sim/[0-9a-f]{12}/N10_c0\.h5) (/runs/0000)\s+fig02 label c delta_e=0.5 N=10", line)
-    assert m, line
-    with h5py.File(tiny_tree.wf / m.group(1)) as f:
-        assert f[m.group(2)].attrs["delta_e"] == 0.5
+    modal, wave = proc.stdout.strip().splitlines()      # one run under each solver
+    m = re.match(r"(results/sim/[0-9a-f]{12}/N10_c0\.h5) (/runs/0000)\s+fig02 label c modal delta_e=0.5 N=10", modal)
+    w = re.match(r"(results/sim/[0-9a-f]{12}/h1000um_c0\.h5) (/runs/0000)\s+fig02 label c wave delta_e=0.5 h=1000um",
+                 wave)
+    assert m and w, proc.stdout
+    for hit in (m, w):
+        with h5py.File(tiny_tree.wf / hit.group(1)) as f:
+            assert f[hit.group(2)].attrs["delta_e"] == 0.5
 
 
 def test_find_by_delta_e_names_the_run_inside_a_chunk(tiny_tree):
     """fig08: three clearances, two runs per job -> 1.2 is the first run of the second file."""
-    proc = _find(tiny_tree, "--figure", "fig08", "--delta-e", "1.2")
+    proc = _find(tiny_tree, "--figure", "fig08", "--delta-e", "1.2", "--solver", "modal")
     assert proc.returncode == 0, proc.stderr
     (line,) = proc.stdout.strip().splitlines()
     assert re.match(r"results/sim/[0-9a-f]{12}/N10_c1\.h5 /runs/0000 ", line), line

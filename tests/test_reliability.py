@@ -148,15 +148,18 @@ def test_changing_one_figure_reruns_only_its_jobs(reference):
         jobs = _planned(reference.snakemake("-n", check=True))
     finally:
         (reference.wf / "tiny.yaml").write_text(yaml.safe_dump(_tiny_config(), sort_keys=False))
-    assert jobs.get("simulate") == 2 and jobs.get("spectra") == 1, jobs
-    assert jobs.get("figure") == 1 and "counts" not in jobs and "eigen_table" not in jobs, jobs
+    # fig07 under both solvers: two modal runs (N = 10, 20) and one wave run, a spectrum and a
+    # figure per solver; nothing of the other figures
+    assert jobs.get("simulate") == 2 and jobs.get("simulate_wave") == 1 and jobs.get("spectra") == 2, jobs
+    assert jobs.get("figure") == 2 and "counts" not in jobs and "eigen_table" not in jobs, jobs
 
 
 def test_undefined_figure_is_a_clear_error(reference):
     # the target goes before --configfile, which takes several values
     proc = reference.snakemake("-n", "results/figures/fig09.png")
     assert proc.returncode != 0
-    assert "fig09" in proc.stdout + proc.stderr and "not defined" in proc.stdout + proc.stderr
+    out = proc.stdout + proc.stderr
+    assert "'fig09' is not made by this configuration" in out and "'fig07_wave'" in out, out[-2000:]
 
 
 def test_truncated_or_foreign_simulation_file_is_a_clear_error(reference, tmp_path):

@@ -6,7 +6,7 @@ copy of the built tree (conftest.tiny_tree) are edited at once and Snakemake's o
 a planned job lists, under "Updated input files", exactly the changed files among its inputs --
 but only when no upstream job reruns (Snakemake then reports "Input files updated by another
 job" instead).  So the rules are taken in five groups by their upstream rules (eigen_table and
-index; simulate; counts, spectra and dimension; figure; report); for each group every module
+index and simulate_wave; simulate; counts, spectra, dimension and chaos; figure; report); for each group every module
 that no upstream rule imports is edited, and every job of the group must list exactly its own
 imports among them.  A module imported upstream as well reruns the rule through the upstream
 job's new output.  The imports are those each job really made (traced while the tree was
@@ -26,7 +26,8 @@ import pytest
 from conftest import ROOT
 from cylimpact.import_graph import dependencies, module_name
 
-SCRIPTS = {"eigen_table": "eigen_table.py", "simulate": "simulate_chunk.py", "counts": "counts.py",
+SCRIPTS = {"eigen_table": "eigen_table.py", "simulate": "simulate_chunk.py",
+           "simulate_wave": "simulate_chunk.py", "counts": "counts.py",
            "spectra": "spectra.py", "dimension": "dimension.py", "figure": "figure.py", "report": "report.py",
            "index": "index.py", "chaos_chunk": "chaos_chunk.py", "chaos": "chaos.py"}
 
@@ -88,14 +89,20 @@ def test_traced_imports_are_rule_inputs_and_match_the_graph(tiny_tree):
         assert graph == traced[script], (rule, "listed but never imported:", sorted(graph - traced[script]))
 
 
-UPSTREAM = {"eigen_table": (), "index": (), "simulate": ("eigen_table",),
-            "counts": ("eigen_table", "simulate"), "spectra": ("eigen_table", "simulate"),
-            "dimension": ("eigen_table", "simulate"),
+# the wave solver needs no eigen-tables: simulate_wave has no upstream rule
+SIM = ("eigen_table", "simulate", "simulate_wave")
+UPSTREAM = {"eigen_table": (), "index": (), "simulate_wave": (), "simulate": ("eigen_table",),
+            "counts": SIM, "spectra": SIM, "dimension": SIM,
             # the tiny tree's fig14 sweep stores Ue2: its chaos jobs read the simulation files
-            "chaos_chunk": ("eigen_table", "simulate"),
-            "chaos": ("chaos_chunk", "eigen_table", "simulate"),
-            "figure": ("chaos", "chaos_chunk", "counts", "dimension", "eigen_table", "simulate", "spectra"),
-            "report": ("chaos", "chaos_chunk", "counts", "dimension", "eigen_table", "figure", "simulate", "spectra")}
+            "chaos_chunk": SIM,
+            "chaos": ("chaos_chunk", *SIM),
+            "figure": ("chaos", "chaos_chunk", "counts", "dimension", *SIM, "spectra"),
+            "report": ("chaos", "chaos_chunk", "counts", "dimension", "figure", *SIM, "spectra")}
+
+
+def _figure_of(stem: str) -> str:
+    """The figure module of a figure file stem: fig07 and fig07_wave are both figures.fig07."""
+    return stem.split("_")[0]
 
 
 def _figures(tree):
@@ -132,13 +139,16 @@ def test_editing_modules_reruns_each_job_for_exactly_its_imports(tiny_tree):
         for rule, wc, mods in _plan(proc, pkg):
             if rule not in rules:
                 continue
-            extra = [f"cylimpact.figures.{wc['fig']}"] if rule == "figure" else []
+            extra = [f"cylimpact.figures.{_figure_of(wc['stem'])}"] if rule == "figure" else []
             want = _graph_modules(SCRIPTS[rule], extra) & names
             assert want, (rule, "no module of its own to edit")
             assert mods == want, (rule, wc, "missing:", sorted(want - mods), "extra:", sorted(mods - want))
             seen[rule] = seen.get(rule, 0) + 1
             checked.setdefault(rule, set()).update(mods)
-        assert seen == {r: forced[r] for r in rules}, (rules, seen, forced)
+        # a rule all of whose imports an upstream rule imports too (chaos: io only) has nothing
+        # of its own to edit, so it is not planned here; its modules rerun it through upstream
+        own = {r for r in rules if r == "figure" or _rule_modules(r, figs) & names}
+        assert seen == {r: forced[r] for r in own}, (rules, seen, forced)
     # every module some rule imports was attributed to a rule by Snakemake's plan
     used = set().union(*(_rule_modules(r, figs) for r in SCRIPTS))
     assert set().union(*checked.values()) == used
@@ -155,8 +165,9 @@ def _job_stats(proc) -> dict:
 
 @pytest.mark.parametrize("module,rules", [
     # an io module: the jobs that read or write simulation files, and everything downstream of them
-    ("io/runs.py", {"simulate", "counts", "spectra", "dimension", "chaos_chunk", "chaos", "figure", "report"}),
-    # one figure's module: that figure (and the report, which embeds every figure)
+    ("io/runs.py", {"simulate", "simulate_wave", "counts", "spectra", "dimension", "chaos_chunk", "chaos",
+                    "figure", "report"}),
+    # one figure's module: that figure under each solver (and the report, which embeds every figure)
     ("figures/fig07.py", {"figure", "report"}),
 ])
 def test_one_module_edit_reruns_exactly_its_dependants(tiny_tree, module, rules):
@@ -165,7 +176,7 @@ def test_one_module_edit_reruns_exactly_its_dependants(tiny_tree, module, rules)
     jobs = _job_stats(proc)
     assert set(jobs) == rules, jobs
     if module.startswith("figures/fig"):
-        assert jobs["figure"] == 1
+        assert jobs["figure"] == 2          # fig07 (modal) and fig07_wave
     else:
         forced = _forced_counts(tiny_tree)
         assert all(jobs[r] == forced[r] for r in rules), (jobs, forced)

@@ -149,7 +149,7 @@ def _check_chaos(cfg):
                     t_min = max(c["t_perturb_ms"] + (c["n_discard"] + need) * tau,
                                 cfg["analysis"]["transient_ms"] + need * tau, need * tau / (1 - late))
                     raise ConfigError(
-                        f"config: 'analysis.chaos.t_renorm_ms' = {tau!r} is not allowed with {where} = {res['t_end_ms']!r} "
+                        f"config: 'analysis.chaos.t_renorm_ms' = {tau!r} is not allowed with {where} = {t_end!r} "
                         f"(analysis.chaos.t_max_ms = {c['t_max_ms']!r}): the Lyapunov window of the {solver} runs "
                         f"(from {start:g} ms at the latest: t_perturb_ms + n_discard intervals, transient_ms, the "
                         f"settling cap; to {t_b:g} ms) holds fewer than 2 n_batches = {need} intervals of {tau:g} ms; "

@@ -29,6 +29,9 @@ class WaveNumerics:
 
 def solve(case: Case, numerics: WaveNumerics) -> Run:
     """Simulate `case` with the wave solver."""
-    from cylimpact.solvers.wave.solver import solve as _solve
-
     return _solve(case, numerics)
+
+
+# imported eagerly (no cost: every submodule imports the kernel anyway), so that the import graph
+# that names each rule's code inputs lists exactly what a job imports
+from cylimpact.solvers.wave.solver import solve as _solve  # noqa: E402

@@ -76,24 +76,6 @@ def reference(tiny_tree):
     return tiny_tree
 
 
-def test_two_clean_runs_are_bit_identical(reference, tmp_path):
-    """Two complete runs of the tiny configuration (every rule: eigen-tables, both solvers'
-    simulations, counts, spectra, dimensions, figures, report, index) from empty trees give the same
-    datasets (every HDF5 dataset and attribute, every CSV), version attributes aside.  The session's
-    built tree is the first run (conftest.tiny_tree); .ci/run builds config/ci.yaml end to end."""
-    wf = _workflow(tmp_path / "second", _tiny_config())
-    _run(wf)
-    a, b = _outputs(reference.wf), _outputs(wf)
-    assert sorted(a) == sorted(b)
-    assert sum(k.endswith(".h5") for k in a) > 10 and any(k.endswith("claims.csv") for k in a)
-    assert any("/h1000um_c" in k for k in a)                       # the wave solver's runs are compared too
-    for key in a:
-        assert a[key] == b[key], key
-    # issue #14 (9): a checksum comparison of the two trees finds no difference either (no wall times inside)
-    sa, sb = _checksums(reference.wf), _checksums(wf)
-    assert sa == sb, [k for k in sa if sa[k] != sb.get(k)]
-
-
 def _start(wf):
     return subprocess.Popen([str(SNAKEMAKE), "--cores", "2", "--configfile", "tiny.yaml"], cwd=wf,
                             stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
@@ -110,6 +92,12 @@ def _wait_for(wf, pattern, timeout=120):
 
 
 def test_interrupted_runs_finish_identically(reference, tmp_path):
+    """A second build of the tiny configuration from an empty tree, killed (SIGKILL, SIGINT,
+    SIGKILL) at three stages and finished by a plain rerun, gives the same datasets as the
+    session's built tree (every HDF5 dataset and attribute, every CSV, version attributes aside)
+    and the same checksums: interruption loses nothing and two builds are bit-identical (every
+    rule: eigen-tables, both solvers' simulations, counts, spectra, dimensions, figures, report,
+    index).  .ci/run builds config/ci.yaml end to end as well."""
     wf = _workflow(tmp_path / "killed", _tiny_config())
     # kill hard while the first simulations are being written, then interrupt politely later on
     for sig, pattern in ((signal.SIGKILL, "eigen/main/*.h5"), (signal.SIGINT, "sim/*/*.h5"),
@@ -127,8 +115,13 @@ def test_interrupted_runs_finish_identically(reference, tmp_path):
     _run(wf)
     a, b = _outputs(reference.wf), _outputs(wf)
     assert sorted(a) == sorted(b)
+    assert sum(k.endswith(".h5") for k in a) > 10 and any(k.endswith("claims.csv") for k in a)
+    assert any("/h1000um_c" in k for k in a)                       # the wave solver's runs are compared too
     for key in a:
         assert a[key] == b[key], key
+    # issue #14 (9): a checksum comparison of the two trees finds no difference either (no wall times inside)
+    sa, sb = _checksums(reference.wf), _checksums(wf)
+    assert sa == sb, [k for k in sa if sa[k] != sb.get(k)]
 
 
 def _planned(proc) -> dict:

@@ -9,6 +9,7 @@ BENCHMARK_TABLES = {
     "Speed against error": "results/benchmarks/speed_vs_error.csv",
     "Spectral claims S1-S3 in realisations De (1 + eps)": "results/benchmarks/spectral_robustness.csv",
     "Solver speed": "results/benchmarks/solver.csv",
+    "Wave solver speed (cell-steps, 50 ms runs at h = 0.2 mm)": "results/benchmarks/wave.csv",
     "Solver speed across the clearance sweep (N = 200, n = 100, 50 ms)": "results/benchmarks/solver_sweep.csv",
     "Energy audit scaling": "results/benchmarks/energy_scaling.csv",
     "Hard cases of the modal solver (check, result, time)": "results/benchmarks/hard_cases_solver.csv",

@@ -38,3 +38,16 @@ def test_realisations_that_split_make_the_verdict_mixed():
 def test_no_realisations_leaves_the_table_alone():
     t = _claims()
     pd.testing.assert_frame_equal(report.robustness(t, None), t)
+
+
+def test_reasons_follow_the_method():
+    """A disagreement's reason is the one of the method that computed it: the modal reason for S1
+    blames the scheme's energy loss, which the energy-conserving wave solver does not have."""
+    modal = report.add_reasons(_claims(), "modal")
+    wave = report.add_reasons(_claims(), "wave")
+    s1m, s1w = (t[t.id == "S1"].iloc[0].note for t in (modal, wave))
+    assert "refined loses" in s1m and "refined loses" not in s1w
+    assert "conserves energy" in s1w
+    # a claim the wave solver has no reason of its own for keeps the common one
+    s3m, s3w = (t[t.id == "S3"].iloc[0].note for t in (modal, wave))
+    assert s3m == s3w

@@ -203,7 +203,7 @@ def write_report(cfg: dict, solvers: list, figures: list, benchmark_tables: dict
         t = method_claims(cfg, src)
         if s == "modal" and rob.exists():       # the realisations are modal runs (A21)
             t = C.robustness(t, pd.read_csv(rob))
-        per_method[s] = C.add_reasons(t)
+        per_method[s] = C.add_reasons(t, s)
     table = compare_methods(per_method)
     write_csv(table[csv_columns(solvers)], out_csv)
     lf = energy.low_frequency_rms(srcs)

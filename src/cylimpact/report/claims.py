@@ -389,6 +389,18 @@ WHY = {
 }
 
 
+# the wave solver keeps all the energy and has sharp fronts: where the modal reason does not apply
+WHY_WAVE = {
+    "S1": "the wave solver conserves energy and gives this f1 too, so the difference is not the modal method's "
+          "energy loss; the paper's window (not stated) and its grid events (which gain energy) remain",
+    "C2": "the wave solver resolves every contact of its sharp fronts (N_i grows as 1/h: Fig 4 under the wave "
+          "solver), so a sub-impact count belongs to the resolution, not to the cylinders",
+    "D1": "the wave solver keeps the energy and the motion never settles (the analysed part starts at the settling "
+          "cap); the local slopes climb towards the embedding dimension without a plateau, and D2 saturates near 3: "
+          "no low-dimensional attractor at this embedding",
+}
+
+
 WHY_MIXED = ("the motion is weakly chaotic: a relative change of De by 1e-12 gives another realisation "
              "of the same attractor, and the peak moves (or vanishes) with it; a single run cannot decide")
 
@@ -423,11 +435,13 @@ def robustness(table: pd.DataFrame, realisations: pd.DataFrame | None) -> pd.Dat
     return t
 
 
-def add_reasons(table: pd.DataFrame) -> pd.DataFrame:
-    """Append the known reason to the note of each disagreement (and of each mixed verdict)."""
+def add_reasons(table: pd.DataFrame, solver: str = "modal") -> pd.DataFrame:
+    """Append the known reason to the note of each disagreement (and of each mixed verdict) of the
+    claims computed with `solver` (the wave solver's reasons replace the modal ones where they differ)."""
     t = table.copy()
+    reasons = {**WHY, **WHY_WAVE} if solver == "wave" else WHY
     for i, r in t.iterrows():
-        why = WHY.get(r.id) if r.verdict == "disagrees" else WHY_MIXED if r.verdict == "mixed" else None
+        why = reasons.get(r.id) if r.verdict == "disagrees" else WHY_MIXED if r.verdict == "mixed" else None
         if why:
             t.at[i, "note"] = (r.note + "; " if r.note else "") + "why: " + why
     return t

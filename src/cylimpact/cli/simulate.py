@@ -31,8 +31,12 @@ def _number(label, unit, low=None, strict=False, integer=False):
 def add_parser(subparsers):
     p = subparsers.add_parser(
         "simulate", help="simulate one clearance and write an HDF5 file",
-        description="Run the modal solver for one case (radii, clearance, N, n, window, detection) and "
-                    "write OUT (same layout as results/sim/*.h5, docs/schema.md).")
+        description="Run one case (radii, clearance, window) with the modal solver (N, n, detection) or the "
+                    "wave solver (--solver wave: cell width --h-um) and write OUT (same layout as "
+                    "results/sim/*.h5, docs/schema.md).")
+    p.add_argument("--solver", choices=("modal", "wave"), default="modal", help="solver (default %(default)s)")
+    p.add_argument("--h-um", type=_number("h-um", "um", 0, True, integer=True), default=200,
+                   help="wave solver: cell width (um; must divide both wall thicknesses; default %(default)s)")
     p.add_argument("--a1", type=_number("a1", "m", 0, True), default=0.2, help="inner radius of the inner cylinder (m; default %(default)s)")
     p.add_argument("--b1", type=_number("b1", "m", 0, True), default=0.4, help="interface radius (m; default %(default)s)")
     p.add_argument("--b2", type=_number("b2", "m", 0, True), default=0.6, help="outer radius of the outer cylinder (m; default %(default)s)")
@@ -45,7 +49,8 @@ def add_parser(subparsers):
     p.add_argument("--alpha", type=_number("alpha", "1/s"), default=0.0, help="p1 = p0 exp(alpha t) (1/s; default 0)")
     p.add_argument("--p0", type=_number("p0", "Pa", 0, True), default=1e6, help="load amplitude (Pa; outputs are scaled by it)")
     p.add_argument("--series", nargs="*", choices=_QUANTITIES, default=["Ue1", "Ue2", "P2e"], help="time series to store")
-    p.add_argument("--every", type=_number("every", "steps", 1, integer=True), default=1, help="store every k-th step")
+    p.add_argument("--every", type=_number("every", "steps", 1, integer=True), default=1,
+                   help="store every k-th step (the solver's own step: modal dt, or h/C for the wave solver)")
     p.add_argument("--max-events-per-ms", type=_number("max-events-per-ms", "1/ms", 1, integer=True), default=400,
                    help="chatter guard (default %(default)s)")
     p.add_argument("--out", type=Path, required=True, help="output HDF5 file")
@@ -61,7 +66,39 @@ def add_parser(subparsers):
 
 
 _FLAGS = {"N": "--N", "n": "--n", "t_end_ms": "--t-end-ms", "every": "--every", "max_events_per_ms": "--max-events-per-ms",
-          "max_mem_mb": "--max-mem-mb", "max_job_hours": "--max-hours", "alpha": "--alpha"}
+          "max_mem_mb": "--max-mem-mb", "max_job_hours": "--max-hours", "alpha": "--alpha", "h_um": "--h-um"}
+
+
+def _spec(args, mat) -> tuple[dict, dict]:
+    """The resolved one-run sweep and its chunk (the workflow's forms, config.resolved_sweep)."""
+    common = {"geometry": "cli", "radii": {"a1": args.a1, "b1": args.b1, "b2": args.b2},
+              "material": {"lam": mat.lam, "mu": mat.mu, "wave_speed": mat.wave_speed}, "p0": args.p0,
+              "alpha": args.alpha, "delta_e": [args.delta_e], "max_events_per_ms": args.max_events_per_ms,
+              "t_end_ms": args.t_end_ms}
+    if args.solver == "wave":
+        dt = args.h_um * 1e-6 / mat.wave_speed
+        series = ({"quantities": list(args.series), "t0_ms": 0.0, "t1_ms": args.t_end_ms,
+                   "sample_dt_s": float(f"{args.every * dt:.12g}")} if args.series else None)
+        spec = {"solver": "wave", **common, "h_um": [args.h_um], "series": series}
+        return spec, {"stem": f"h{args.h_um}um_c0", "h_um": args.h_um, "index": 0,
+                      "runs": [{"h_um": args.h_um, "delta_e": args.delta_e}]}
+    spec = {**common, "N": [args.N], "n": [args.n], "detection": args.detection,
+            "impact_requires_closing": not args.no_closing,
+            "series": ({"quantities": list(args.series), "t0_ms": 0.0, "t1_ms": args.t_end_ms,
+                        "every": args.every} if args.series else None)}
+    return spec, {"N": args.N, "index": 0, "runs": [{"N": args.N, "n": args.n, "delta_e": args.delta_e}]}
+
+
+def _check_wave_grid(args) -> None:
+    """The cell width must divide both wall thicknesses (a whole number of cells per wall)."""
+    from cylimpact.cli._files import CliError
+
+    h = args.h_um * 1e-6
+    for name, width in (("b1 - a1", args.b1 - args.a1), ("b2 - b1", args.b2 - args.b1)):
+        cells = width / h
+        if abs(cells - round(cells)) > 1e-9 * max(1.0, cells):
+            raise CliError(f"--h-um = {args.h_um} does not divide {name} = {width:g} m into whole cells; "
+                           "allowed: cell widths dividing both wall thicknesses")
 
 
 def run(args) -> int:
@@ -71,17 +108,14 @@ def run(args) -> int:
     if not args.a1 < args.b1 < args.b2:
         args._parser.error(f"radii must satisfy a1 < b1 < b2, got {args.a1}, {args.b1}, {args.b2} (m)")
     mat = Material()
-    spec = {"geometry": "cli", "radii": {"a1": args.a1, "b1": args.b1, "b2": args.b2},
-            "material": {"lam": mat.lam, "mu": mat.mu, "wave_speed": mat.wave_speed}, "p0": args.p0,
-            "alpha": args.alpha, "delta_e": [args.delta_e], "N": [args.N], "n": [args.n],
-            "detection": args.detection, "impact_requires_closing": not args.no_closing,
-            "max_events_per_ms": args.max_events_per_ms, "t_end_ms": args.t_end_ms,
-            "series": ({"quantities": list(args.series), "t0_ms": 0.0, "t1_ms": args.t_end_ms,
-                        "every": args.every} if args.series else None)}
-    chunk = {"N": args.N, "index": 0, "runs": [{"N": args.N, "n": args.n, "delta_e": args.delta_e}]}
+    spec, chunk = _spec(args, mat)
     # everything is checked before anything is computed or written
     try:
-        dt = (args.b2 - args.a1) / mat.wave_speed / args.n
+        if args.solver == "wave":
+            _check_wave_grid(args)
+            dt = args.h_um * 1e-6 / mat.wave_speed
+        else:
+            dt = (args.b2 - args.a1) / mat.wave_speed / args.n
         check_load(args.alpha, args.t_end_ms, dt, "--alpha", "--t-end-ms", prefix="")
         check_sweep(spec, {"max_mem_mb": args.max_mem_mb, "max_job_hours": args.max_hours},
                     label=lambda name: _FLAGS.get(name, name))
@@ -89,6 +123,12 @@ def run(args) -> int:
         raise CliError(str(exc)) from None
     out = check_output_file(args.out, "--out", args.force, ("cylimpact_version", "sweep_spec"),
                             "cylimpact simulation file")
+    if args.solver == "wave":
+        from cylimpact.pipeline.simulate import simulate_chunk
+
+        (res,) = simulate_chunk(spec, chunk, None, out, log=None, watchdog_s=args.watchdog_s)
+        print(f"wrote {out}: {len(res.events['time'])} events, status {res.status}, {res.wall_s:.3f} s")
+        return 0
 
     from cylimpact.cli.eigen import table_paths
     from cylimpact.io.eigen import write_table

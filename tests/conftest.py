@@ -92,6 +92,34 @@ class Tree:
         return out
 
 
+def share_numba_cache(src: Path, dst: Path) -> int:
+    """Give the package copy dst the compiled kernels numba has cached for src; returns how many
+    cache directories were copied.
+
+    Numba keys its on-disk cache by the absolute directory of each source file, and validates an
+    entry by the file's modification time and size.  The copy has the same bytes and (copytree
+    keeps them) the same times, so the entries are valid for it; without them every kernel is
+    compiled again for the copy (~25 s for the modal event loop alone).  Purely a saving: a
+    missing or stale entry is compiled as usual."""
+    import numba
+
+    try:
+        from numba.core.caching import UserProvidedCacheLocator as Locator
+    except ImportError:              # another numba layout: nothing shared, kernels compile as usual
+        return 0
+
+    import cylimpact.numba_cache  # noqa: F401  (sets numba.config.CACHE_DIR, keyed by the kernel sources)
+
+    base, copied = Path(numba.config.CACHE_DIR), 0
+    for d in [src, *sorted(p for p in src.rglob("*") if p.is_dir())]:
+        have = base / Locator.get_suitable_cache_subpath(str(d / "module.py"))
+        if have.is_dir():
+            want = base / Locator.get_suitable_cache_subpath(str(dst / d.relative_to(src) / "module.py"))
+            shutil.copytree(have, want, dirs_exist_ok=True)
+            copied += 1
+    return copied
+
+
 def copy_tree(dest: Path) -> Tree:
     """Workflow, configs, profiles and a package copy in dest (not built)."""
     from test_config import copy_workflow
@@ -99,6 +127,7 @@ def copy_tree(dest: Path) -> Tree:
     wf = copy_workflow(dest / "wf")
     pkg = dest / "pkg"
     shutil.copytree(ROOT / "src" / "cylimpact", pkg / "cylimpact", ignore=shutil.ignore_patterns("__pycache__"))
+    share_numba_cache(ROOT / "src" / "cylimpact", pkg / "cylimpact")
     hook = dest / "hook"
     hook.mkdir()
     (hook / "sitecustomize.py").write_text(TRACE_HOOK)

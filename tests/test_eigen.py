@@ -74,8 +74,8 @@ def _gram(a, b, N, n_panels, order=24):
     return quad_inner_product(U, U, r, w)
 
 
-@pytest.mark.parametrize("N", [200, 1000])
-@pytest.mark.parametrize("name", ["inner", "total"])
+# N = 1000 for the inner cylinder only: the total cylinder at N = 1000 costs 16 s more of CI and tests the same root finder and normalisation
+@pytest.mark.parametrize("name,N", [("inner", 200), ("total", 200), ("inner", 1000)])
 def test_orthonormality_by_quadrature(name, N):
     a, b = CYL[name]
     G = _gram(a, b, N, n_panels=N, order=24)

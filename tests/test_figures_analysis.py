@@ -306,6 +306,7 @@ def test_fig04(monkeypatch, solver):
         fig = fig04.draw(ctx)
         ax = fig.axes[0]
         assert ax.get_xscale() == "log" and ax.get_xlabel().startswith("cell width h (mm)")
+        assert ax.get_yscale() == "log"                  # N_c ~ 20 and N_i ~ 1e3 both readable
         assert [t.get_text().split("\n")[0] for t in ax.get_xticklabels()] == ["4", "2", "1"]
         assert ax.get_xlim()[0] > ax.get_xlim()[1]       # finer grids to the right
         ni = [ln for ln in ax.get_lines() if "N_i" in ln.get_label()][0]

@@ -67,7 +67,7 @@ def draw_wave(ctx):
     fig, (ax, tx) = plt.subplots(1, 2, figsize=(9, 3.6), gridspec_kw={"width_ratios": [1.5, 1]})
     ax.plot(c["h_mm"], c["N_i"], "o-", ms=4, color="tab:blue", label="$N_i$, single impacts (contacts)")
     ax.plot(c["h_mm"], c["N_c"], "s--", ms=4, color="tab:red", label="$N_c$, impact clusters")
-    for col, color, dy in (("N_i", "tab:blue", 5), ("N_c", "tab:red", -11)):
+    for col, color, dy in (("N_i", "tab:blue", 5), ("N_c", "tab:red", 5)):
         for h, v in zip(c["h_mm"], c[col]):
             ax.annotate(f"{int(v)}", (h, v), xytext=(0, dy), textcoords="offset points", ha="center",
                         fontsize=7, color=color)
@@ -79,13 +79,14 @@ def draw_wave(ctx):
     hs = c["h_mm"].to_numpy(float)
     ax.xaxis.set_major_locator(FixedLocator(hs))
     ax.xaxis.set_minor_locator(NullLocator())
-    ax.set_xticklabels([f"{h:g}\n({int(round((r['b1'] - r['a1']) / (h * 1e-3)))}+"
-                        f"{int(round((r['b2'] - r['b1']) / (h * 1e-3)))} cells)" for h in hs], fontsize=7)
+    ax.set_xticklabels([f"{h:g}" for h in hs], fontsize=7)
     if hs.size > 1:
         ax.set_xlim(hs.max() * 1.35, hs.min() / 1.35)   # inverted: the grid refines to the right
-    ax.set_xlabel("cell width h (mm), inner + outer cells; finer grid →")
-    ax.set_ylabel(f"count in 0–{spec['t_end_ms']} ms")
-    ax.set_ylim(0, max(float(c["N_i"].max()), 1.0) * 1.18)
+    wi, wo = (r["b1"] - r["a1"]) * 1e3, (r["b2"] - r["b1"]) * 1e3      # wall thicknesses (mm)
+    ax.set_xlabel(f"cell width h (mm); walls of {wi:g} + {wo:g} mm: {wi:g}/h + {wo:g}/h cells; finer grid →")
+    ax.set_ylabel(f"count in 0–{spec['t_end_ms']} ms (log scale)")
+    ax.set_yscale("log")                           # N_c ~ 40 and N_i ~ 1e3-1e4 on one axis
+    ax.set_ylim(max(float(c["N_c"].min()), 1.0) / 2, max(float(c["N_i"].max()), 1.0) * 2.5)
     ax.set_title(f"$N_i$ and $N_c$ against the cell width h; Δe = {', '.join(f'{d:g}' for d in spec['delta_e'])} "
                  f"m³/N, t = 0–{spec['t_end_ms']} ms", fontsize=8.5)
     ax.legend(loc="center left", fontsize=7)
@@ -94,7 +95,9 @@ def draw_wave(ctx):
     if len(c) > 1:
         trend = (f"From h = {h_mm(coarse['h_um'])} to {h_mm(fine['h_um'])} mm, $N_i$ goes from {int(coarse['N_i'])} "
                  f"to {int(fine['N_i'])} (×{fine['N_i'] / max(coarse['N_i'], 1):.2f}) while $N_c$ "
-                 + (f"stays at {int(fine['N_c'])}." if int(coarse["N_c"]) == int(fine["N_c"]) else
+                 + (f"stays at {int(fine['N_c'])}." if c["N_c"].nunique() == 1 else
+                    f"stays within {int(c['N_c'].min())}–{int(c['N_c'].max())}."
+                    if c["N_c"].max() - c["N_c"].min() <= 0.05 * c["N_c"].max() else
                     f"goes from {int(coarse['N_c'])} to {int(fine['N_c'])}."))
     else:
         trend = f"One grid only: $N_i$ = {int(fine['N_i'])}, $N_c$ = {int(fine['N_c'])}."

@@ -82,7 +82,12 @@ def model(N, de=DE):
 
 
 def modal(N, n=100, detection="refined", de=DE, t_end=T_WIN, repeat=5, every_s=SAMPLE):
-    """Best-of-`repeat` (wall time) modal run with Ue1, Ue2 sampled every `every_s` (a multiple of dt)."""
+    """Best-of-`repeat` (wall time) modal run with Ue1, Ue2 sampled every `every_s` (a multiple of dt).
+
+    The samples are raw (anti_alias=False): the errors are pointwise, against raw samples of
+    the reference, of solve_ivp, of the FE reference and of the wave solver's nodes.  (Band-
+    limited modal series would differ from the raw ones by everything above 0.8 x Nyquist, a
+    floor of ~5e-3 that is no solver's error.)"""
     m, setup = model(N, de)
     dt = simulate.time_step(m, n)
     every = int(round(every_s / dt))
@@ -92,7 +97,7 @@ def modal(N, n=100, detection="refined", de=DE, t_end=T_WIN, repeat=5, every_s=S
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", ChatterWarning)
             r = simulate.run(m, t_end, n=n, detection=detection, max_events_per_ms=2000,
-                             series=SeriesSpec(("Ue1", "Ue2"), 0.0, t_end, every))
+                             series=SeriesSpec(("Ue1", "Ue2"), 0.0, t_end, every, anti_alias=False))
         if best is None or r.wall_s < best.wall_s:
             best = r
     best.setup_s = setup

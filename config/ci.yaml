@@ -1,5 +1,8 @@
 # Reduced configuration for CI: every figure of config/config.yaml, few modes (N <= 40), short
 # runs (10 ms; 200 ms for the embedding/dimension figures 12-14), a handful of clearances.
+# Every figure under the modal solver; under the wave solver too for six figures that exercise
+# each wave path (series, h sweeps, spectra, dimensions, chaos) -- the rest of CI's wave
+# coverage is the test suite's (tests/test_figures_*.py draw every figure under both solvers).
 # Run with:  snakemake --configfile config/ci.yaml   (replaces config/config.yaml entirely)
 # Units: lengths m, pressures Pa, times ms (keys ending _ms), clearance Delta_e in m^3/N.
 material: {lam: 8.0e+10, mu: 8.0e+10, wave_speed: 5000.0}
@@ -39,6 +42,7 @@ figures:
       - {label: d, geometry: main, delta_e: [1.9], N: 30, t_end_ms: 10, series: {quantities: [P2e, Ue1, Ue2], every: 2}}
   fig03:
     title: The 21st cluster of Fig 2(c)
+    solvers: [modal]     # CI: modal only (the wave figures of CI: fig02, 04, 07, 10, 14, 15)
     options: {cluster: 21}   # 1-based cluster to enlarge (fig03.py docstring lists the options)
     sweeps:
       - {label: c, geometry: main, delta_e: [0.5], N: 30, t_end_ms: 10, series: {quantities: [P2e, Ue1, Ue2], every: 1}}
@@ -51,12 +55,14 @@ figures:
       - {label: n-refined, geometry: main, delta_e: [0.5], n: [10, 20, 50, 100], t_end_ms: 10, wave: {h_um: [4000, 2000, 1000]}}
   fig05:
     title: N_c and N_i against De
+    solvers: [modal]     # CI: modal only (the wave figures of CI: fig02, 04, 07, 10, 14, 15)
     sweeps:
       - {label: coarse, geometry: main, delta_e: {start: 0.0, stop: 3.0, num: 7}, N: [10, 40], t_end_ms: 10}
       - {label: zoom1, geometry: main, delta_e: {start: 0.60, stop: 0.61, num: 3}, t_end_ms: 10}
       - {label: zoom2, geometry: main, delta_e: {start: 1.90, stop: 1.91, num: 3}, t_end_ms: 10}
   fig06:
     title: P2e for N = 1, 2, 40 at De = 0.1
+    solvers: [modal]     # CI: modal only (the wave figures of CI: fig02, 04, 07, 10, 14, 15)
     sweeps:
       - {geometry: main, delta_e: [0.1], N: [1, 2, 40], t_end_ms: 10, series: {quantities: [P2e], every: 1}, wave: {h_um: [4000, 2000, 1000]}}
   fig07:
@@ -65,10 +71,12 @@ figures:
       - {geometry: main, delta_e: [1.9], N: [10, 20, 40], t_end_ms: 10, series: {quantities: [Ue1, Ue2, P2e], every: 10}, wave: {h_um: [4000, 2000, 1000]}}
   fig08:
     title: Ue2 and P2e as De grows
+    solvers: [modal]     # CI: modal only (the wave figures of CI: fig02, 04, 07, 10, 14, 15)
     sweeps:
       - {geometry: main, delta_e: [0.1, 0.6, 1.2, 1.9], t_end_ms: 10, series: {quantities: [Ue2, P2e], every: 2}}
   fig09:
     title: Phase portrait at De = 0.1
+    solvers: [modal]     # CI: modal only (the wave figures of CI: fig02, 04, 07, 10, 14, 15)
     sweeps:
       - {geometry: main, delta_e: [0.1], t_end_ms: 10, series: {quantities: [Ue1, V1, Ue2, V2], t0_ms: 2, every: 2}}
   fig10:
@@ -77,15 +85,18 @@ figures:
       - {geometry: main, delta_e: [0.1, 0.6, 1.9], t_end_ms: 20, series: {quantities: [Ue1, Ue2], every: 10}}
   fig11:
     title: Intermittency near De = 2.725
+    solvers: [modal]     # CI: modal only (the wave figures of CI: fig02, 04, 07, 10, 14, 15)
     sweeps:
       - {geometry: main, delta_e: [2.70, 2.725], t_end_ms: 10, series: {quantities: [Ue2], every: 10}}
   fig12:
     title: 3-D delay embedding of Ue2 (shares the run set of fig14)
+    solvers: [modal]     # CI: modal only (the wave figures of CI: fig02, 04, 07, 10, 14, 15)
     options: {show_delta_e: [0.3, 1.0]}
     sweeps:
       - {geometry: main, delta_e: [0.3, 1.0, 1.9], t_end_ms: 200, series: {quantities: [Ue2], t0_ms: 5, every: 12}}
   fig13:
     title: 3-D delay embedding, rotated view (shares the run set of fig14)
+    solvers: [modal]     # CI: modal only (the wave figures of CI: fig02, 04, 07, 10, 14, 15)
     options: {show_delta_e: [0.3, 1.0]}
     sweeps:
       - {geometry: main, delta_e: [0.3, 1.0, 1.9], t_end_ms: 200, series: {quantities: [Ue2], t0_ms: 5, every: 12}}

@@ -8,7 +8,6 @@ projection; a continuum solver moves it to fine-scale fronts): the RMS of Ue2 in
 from __future__ import annotations
 
 import numpy as np
-from scipy.signal import butter, sosfiltfilt
 
 
 def band_rms_over_time(t, x, f_lo_hz: float, f_hi_hz: float, window_s: float, order: int = 4):
@@ -29,6 +28,8 @@ def band_rms_over_time(t, x, f_lo_hz: float, f_hi_hz: float, window_s: float, or
     n_win = int(round(window_s / dt))
     if n_win < 8 or n_win > t.size:
         raise ValueError(f"window_s = {window_s} s must span between 8 samples and the whole series")
+    from scipy.signal import butter, sosfiltfilt     # here: scipy.signal costs ~1-2 s at import
+
     y = sosfiltfilt(butter(order, [f_lo_hz, f_hi_hz], btype="bandpass", fs=1.0 / dt, output="sos"), x)
     skip = n_win // 2
     n = (t.size - 2 * skip) // n_win

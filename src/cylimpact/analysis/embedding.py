@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
-from scipy.spatial import cKDTree
 
 
 def tau_to_samples(tau_s, dt_s, rtol=0.05):
@@ -111,6 +110,8 @@ def false_nearest_fraction(x, lag_samples, max_dim=6, rtol=15.0, atol=2.0, theil
     round-off: such a repeat is false only if the added coordinate differs by
     more than rtol * 1e-10 R_A.  Returns an array indexed by m - 1.
     """
+    from scipy.spatial import cKDTree     # here: scipy.spatial costs ~0.6 s at import
+
     x = np.asarray(x, dtype=float)
     r_a = np.std(x)
     frac = np.empty(max_dim)

@@ -21,11 +21,12 @@ import itertools
 
 import numpy as np
 import pandas as pd
-from scipy.signal import find_peaks, get_window
 
 
 def _window(name, n):
     """Periodic (DFT-even) window of length n."""
+    from scipy.signal import get_window     # here, not at import: scipy.signal costs ~1-2 s per job
+
     return get_window(name, n, fftbins=True)
 
 
@@ -92,6 +93,8 @@ def find_spectral_peaks(freq, amp, window="hann", rel_height=1e-3,
         kw["prominence"] = prominence_rel * amp.max()
     if distance_hz is not None:
         kw["distance"] = max(1, int(round(distance_hz / df)))
+    from scipy.signal import find_peaks
+
     idx, _ = find_peaks(amp, **kw)
     idx = idx[(idx > 0) & (idx < amp.size - 1)]
     rows = [(freq[k] + d * df, a, k) for k in idx for d, a in [_refine(amp, k, window)]]

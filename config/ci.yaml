@@ -19,7 +19,7 @@ numerics:
   detection: refined
   impact_requires_closing: true
   max_events_per_ms: 400
-  runs_per_job: 4
+  runs_per_job: 16
   wave: {h_um: 1000, max_events_per_ms: 4000}
 analysis:
   cluster_gap_fraction: 0.25

@@ -78,7 +78,9 @@ def _gram(a, b, N, n_panels, order=24):
 @pytest.mark.parametrize("name,N", [("inner", 200), ("total", 200), ("inner", 1000)])
 def test_orthonormality_by_quadrature(name, N):
     a, b = CYL[name]
-    G = _gram(a, b, N, n_panels=N, order=24)
+    # N/2 panels of 24 Gauss nodes: the highest mode has ~N/2 wavelengths, so 24 nodes per
+    # wavelength (exact to far below round-off for these smooth functions)
+    G = _gram(a, b, N, n_panels=N // 2, order=24)
     assert np.abs(G - np.eye(N)).max() < 1e-10
 
 
@@ -107,7 +109,7 @@ def test_cross_projections_against_quadrature(eig):
     """
     for sub, P in (("inner", eig.cross_inner_to_total), ("outer", eig.cross_outer_to_total)):
         tab = eig.table(sub)
-        r, w = gauss_legendre_nodes(tab.a, tab.b, 800, 24)
+        r, w = gauss_legendre_nodes(tab.a, tab.b, 400, 24)
         Q = quad_inner_product(_modes_at(eig.total, r), _modes_at(tab, r), r, w)
         err = np.abs(P - Q)
         near = np.abs(tab.wavenumber[None, :] - eig.total.wavenumber[:, None]) < 1e-2
@@ -173,7 +175,7 @@ def test_field_projections_against_quadrature(eig):
                 continue
             Q = 0.0
             for r0, r1 in pieces:
-                r, w = gauss_legendre_nodes(r0, r1, 800, 24)
+                r, w = gauss_legendre_nodes(r0, r1, 400, 24)
                 f = _piecewise_field(coef, r)[None, :]
                 Q = Q + quad_inner_product(_modes_at(tab, r), f, r, w)[:, 0]
             P = tab.proj[fname]

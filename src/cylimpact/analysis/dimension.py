@@ -35,6 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
+from scipy.spatial import cKDTree
 from scipy.special import digamma
 
 from cylimpact import numba_cache  # noqa: F401  (cache directory keyed by the kernels' source, before any @njit)
@@ -279,8 +280,6 @@ def correlation_sum(points, radii, n_ref=4000, theiler=0, leafsize=32):
         raise ValueError("theiler must be >= 0 samples")
     radii = np.asarray(radii, float)
     refs = reference_indices(x.shape[0], n_ref)
-    from scipy.spatial import cKDTree     # here: scipy.spatial costs ~0.6 s at import
-
     total = cKDTree(x[refs], leafsize=leafsize).count_neighbors(cKDTree(x, leafsize=leafsize), radii)
     excl, n_excl = _excluded_counts(x, refs, int(theiler), radii)
     pairs = np.asarray(total, np.int64) - excl

@@ -90,15 +90,15 @@ def _spec(args, mat) -> tuple[dict, dict]:
 
 
 def _check_wave_grid(args) -> None:
-    """The cell width must divide both wall thicknesses (a whole number of cells per wall)."""
+    """The cell width must divide both wall thicknesses (solvers.wave.grid.cell_counts)."""
     from cylimpact.cli._files import CliError
+    from cylimpact.model.material import Geometry
+    from cylimpact.solvers.wave.grid import cell_counts
 
-    h = args.h_um * 1e-6
-    for name, width in (("b1 - a1", args.b1 - args.a1), ("b2 - b1", args.b2 - args.b1)):
-        cells = width / h
-        if abs(cells - round(cells)) > 1e-9 * max(1.0, cells):
-            raise CliError(f"--h-um = {args.h_um} does not divide {name} = {width:g} m into whole cells; "
-                           "allowed: cell widths dividing both wall thicknesses")
+    try:
+        cell_counts(Geometry(args.a1, args.b1, args.b2), args.h_um * 1e-6)
+    except ValueError as exc:
+        raise CliError(f"--h-um = {args.h_um} is not allowed: {str(exc).split(': ', 1)[-1]}") from None
 
 
 def run(args) -> int:

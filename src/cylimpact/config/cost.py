@@ -447,12 +447,13 @@ def check_sweep(resolved: dict, limits: dict, label=lambda name: name) -> None:
     lim = {**DEFAULT_LIMITS, **limits}
     max_mb, max_s = float(lim["max_mem_mb"]), float(lim["max_job_hours"]) * 3600.0
     wave = resolved.get("solver") == "wave"            # no eigen-tables
-    N = 0 if wave else max(resolved["N"])
-    est = None if wave else eigen_cost(N, resolved)
-    if est is not None and (est.mem_mb > max_mb or est.seconds > max_s):
-        raise ConfigError(f"{label('N')} = {N}: the eigen-tables need {_fmt_mb(est.mem_mb)} and {_fmt_s(est.seconds)}, "
-                          f"more than the limits ({label('max_mem_mb')} = {lim['max_mem_mb']:g}, "
-                          f"{label('max_job_hours')} = {lim['max_job_hours']:g}); use fewer modes")
+    if not wave:
+        N = max(resolved["N"])
+        est = eigen_cost(N, resolved)
+        if est.mem_mb > max_mb or est.seconds > max_s:
+            raise ConfigError(f"{label('N')} = {N}: the eigen-tables need {_fmt_mb(est.mem_mb)} and {_fmt_s(est.seconds)}, "
+                              f"more than the limits ({label('max_mem_mb')} = {lim['max_mem_mb']:g}, "
+                              f"{label('max_job_hours')} = {lim['max_job_hours']:g}); use fewer modes")
     for ch in sweep_chunks(resolved, 10**9):
         est = chunk_cost(resolved, ch)
         if est.mem_mb > max_mb:
@@ -460,10 +461,10 @@ def check_sweep(resolved: dict, limits: dict, label=lambda name: name) -> None:
                               f"({est.mem_what}), more than {label('max_mem_mb')} = {lim['max_mem_mb']:g}; shorten it, "
                               f"store fewer samples ({label('every')}) or lower {label('max_events_per_ms')}")
         if est.seconds > max_s:
-            res = label("h_um") + " (raise it)" if wave else label("N")
+            resolution = f"raise {label('h_um')}" if wave else f"lower {label('N')}"
             raise ConfigError(f"{label('t_end_ms')} = {resolved['t_end_ms']:g}: the run may take {_fmt_s(est.seconds)} "
                               f"({est.time_what}), more than {label('max_job_hours')} = {lim['max_job_hours']:g}; "
-                              f"shorten it or lower {res} or {label('max_events_per_ms')}")
+                              f"shorten it, {resolution} or lower {label('max_events_per_ms')}")
 
 
 # ----------------------------------------------------------------------------- for the workflow's rules

@@ -55,6 +55,16 @@ WAVE_NOTE = ("The modal panels have no wave analogue: (a) against N — the wave
              "of this figure are therefore one wave sweep.")
 
 
+def _nc_trend(nc) -> str:
+    """How N_c moves over the grids (coarse to fine): constant, within 5 %, or from/to."""
+    lo, hi = int(nc.min()), int(nc.max())
+    if lo == hi:
+        return f"stays at {lo}."
+    if hi - lo <= 0.05 * hi:
+        return f"stays within {lo}–{hi}."
+    return f"goes from {int(nc.iloc[0])} to {int(nc.iloc[-1])}."
+
+
 def draw_wave(ctx):
     """One panel: N_i and N_c against the cell width h (mm), finer grids to the right."""
     sids = list(dict.fromkeys(ctx.order))
@@ -95,10 +105,7 @@ def draw_wave(ctx):
     if len(c) > 1:
         trend = (f"From h = {h_mm(coarse['h_um'])} to {h_mm(fine['h_um'])} mm, $N_i$ goes from {int(coarse['N_i'])} "
                  f"to {int(fine['N_i'])} (×{fine['N_i'] / max(coarse['N_i'], 1):.2f}) while $N_c$ "
-                 + (f"stays at {int(fine['N_c'])}." if c["N_c"].nunique() == 1 else
-                    f"stays within {int(c['N_c'].min())}–{int(c['N_c'].max())}."
-                    if c["N_c"].max() - c["N_c"].min() <= 0.05 * c["N_c"].max() else
-                    f"goes from {int(coarse['N_c'])} to {int(fine['N_c'])}."))
+                 + _nc_trend(c["N_c"]))
     else:
         trend = f"One grid only: $N_i$ = {int(fine['N_i'])}, $N_c$ = {int(fine['N_c'])}."
     why = ("$N_i$ is not converged in h: every impact leaves two sharp fronts that never decay (no damping, "

@@ -12,9 +12,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from cylimpact.model.case import Case
-from cylimpact.solvers.base import Run
-
 
 @dataclass(frozen=True)
 class WaveNumerics:
@@ -27,11 +24,6 @@ class WaveNumerics:
     solver = "wave"
 
 
-def solve(case: Case, numerics: WaveNumerics) -> Run:
-    """Simulate `case` with the wave solver."""
-    return _solve(case, numerics)
-
-
-# imported eagerly (no cost: every submodule imports the kernel anyway), so that the import graph
-# that names each rule's code inputs lists exactly what a job imports
-from cylimpact.solvers.wave.solver import solve as _solve  # noqa: E402
+# the driver, imported eagerly (no cost: every submodule imports the kernel anyway), so that the
+# import graph that names each rule's code inputs lists exactly what a job imports
+from cylimpact.solvers.wave.solver import solve  # noqa: E402,F401  (solve(case, numerics) -> Run)

@@ -176,3 +176,25 @@ def naive_energy_at(times, energy_before, energy_after, t):
         if tk <= t:
             e = energy_after[k]
     return e
+
+
+def fixed_mass_slopes(points, ks, n_ref=4000):
+    """Nearest-neighbour (fixed-mass) information dimension, an estimator independent of box counting.
+
+    For k-th neighbour distances r_k (no self, Euclidean), E ln r_k = (psi(k) - ln N) / D1 + const
+    for Poisson-sampled points (Grassberger 1985; Badii & Politi 1985); valid only for points drawn
+    independently (a trajectory's lattice-like spacing biases small k).  Returns (r, slope):
+    exp(mean ln r_k) per k (units of the points) and the local slopes between neighbouring k,
+    with r at their geometric midpoints (decreasing in r).
+    """
+    from scipy.spatial import cKDTree
+    from scipy.special import digamma
+
+    x = np.asarray(points, float)
+    ks = np.asarray(sorted(ks), int)
+    refs = np.linspace(0, x.shape[0] - 1, n_ref).round().astype(int)
+    dist, _ = cKDTree(x).query(x[refs], k=int(ks.max()) + 1)     # column 0 is the point itself
+    mean_log_r = np.log(dist[:, ks]).mean(axis=0)
+    slope = np.diff(digamma(ks)) / np.diff(mean_log_r)
+    mid_r = np.exp(0.5 * (mean_log_r[1:] + mean_log_r[:-1]))
+    return mid_r[::-1], slope[::-1]

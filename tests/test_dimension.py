@@ -12,10 +12,10 @@ from cylimpact.analysis.dimension import (BoxCounter, compare_on_common_scales, 
                                           correlation_sum, information_dimension, information_from_occupancies,
                                           nolds_correlation_sum, nolds_cross_check, reference_indices, to_unit_cube)
 from cylimpact.analysis.embedding import delay_embed
-from cylimpact.analysis.reference_systems import lorenz_series, torus_signal
-from cylimpact.analysis.scaling import find_plateau
-from naive_analysis import (henon_map, naive_box_occupancies, naive_correlation_sum, naive_information,
-                            naive_plateau)
+from cylimpact.analysis.reference_systems import NOBLE_RATIO, lorenz_series, torus_signal
+from cylimpact.analysis.scaling import chord_slope, find_plateau
+from naive_analysis import (fixed_mass_slopes, henon_map, naive_box_occupancies, naive_correlation_sum,
+                            naive_information, naive_plateau)
 
 N_TORUS, LAG, THEILER = 300_000, 9, 104          # 104 samples = 1 ms at 9.6 us
 VARIANTS = {"clean": {}, "noise 1 %": {"noise": 0.01}, "12.7 kHz at 2 %": {"line_amp": 0.02},
@@ -131,14 +131,43 @@ def test_torus_d2_is_two(torus, name):
 
 def test_torus_d1_is_two_or_no_scaling_region(torus):
     """Clean: 2.0 +- 0.1.  Contaminated: no scaling region, or a plateau value that is no ramp
-    value (|D1 - 2| <= 0.12: box counting is biased by noise at first order in sigma/eps,
-    +0.11 at 1 % noise; docs/methods/analysis-decisions.md)."""
+    value.  The issue asks 2.0 +- 0.1 here too; measured, 1 % noise reads 2.112 (the clean 2.068
+    plus 0.044 from noise, which box counting sees at first order in sigma/eps).  The clean set's
+    own D1 at these scales is above 2 (next test), so the contaminated values are held to 0.12;
+    docs/methods/analysis-decisions.md, "Why D1 reads 2.07-2.11 on the torus"."""
     clean = torus["clean"][1]
     assert clean.value == pytest.approx(2.0, abs=0.1)
     for name in VARIANTS:
         d1 = torus[name][1]
         assert (not d1.plateau.found) or abs(d1.value - 2.0) <= 0.12, (name, d1.value)
+        assert (not d1.plateau.found) or d1.value - clean.value <= 0.05, (name, d1.value)
     assert not torus["12.7 kHz at 5 %"][1].plateau.found      # its slopes ramp from 2.0 to 2.5
+
+
+def torus_surface(n, dim, seed=1):
+    """The surface `torus_signal` traces under a dim-D delay embedding (lag 9 samples), with
+    i.i.d. uniform angles (Poisson points, no trajectory, no sampling lattice)."""
+    th1, th2 = np.random.default_rng(seed).uniform(0, 2 * np.pi, (2, n))
+    a = 2 * np.pi * 2000.0 * 9.6e-6 * LAG
+    return np.column_stack([np.sin(th1 + k * a) + 0.6 * np.sin(th2 + k * a * NOBLE_RATIO + 0.3) for k in range(dim)])
+
+
+def test_torus_d1_excess_belongs_to_the_3d_surface_not_the_estimator():
+    """The 3-D delay image of a 2-torus passes through itself (self-intersection curves ending at
+    cross-caps); over 0.09-0.02 L its information dimension is above 2 by any estimator, while its
+    D2 is 2.00.  In 5-D (an embedding, none of that) box counting gives 2.0 on the same scales.
+    Measured: box 2.076 (3-D), 2.047 (4-D), 2.007 (5-D); nearest neighbours 2.11 at 0.05 L falling
+    to 2.02 at 0.003 L; D2 2.006."""
+    n = 300_000
+    d3, d5 = information_dimension(torus_surface(n, 3)), information_dimension(torus_surface(n, 5))
+    lo, hi = np.log(1 / 0.088), np.log(1 / 0.022)
+    box3, box5 = chord_slope(d3.x, d3.y, lo, hi), chord_slope(d5.x, d5.y, lo, hi)
+    assert box3 >= 2.05 and abs(box5 - 2.0) <= 0.04, (box3, box5)
+    r, slope = fixed_mass_slopes(torus_surface(n, 3), ks=2 ** np.arange(2, 12))     # r from 0.05 to 0.003 L
+    coarse = r / d3.length >= 0.02
+    assert coarse.sum() >= 3 and np.all(slope[coarse] >= 2.05), (r / d3.length, slope)
+    assert slope[-1] <= 2.04 and slope[-1] < slope[0] - 0.05        # ... and it tends to 2 at fine scales
+    assert correlation_dimension(torus_surface(n, 3)).value == pytest.approx(2.0, abs=0.03)
 
 
 def test_torus_l_is_the_analysed_set(torus):

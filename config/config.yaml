@@ -25,7 +25,7 @@ analysis:
   embedding_dim: 3
   dimension_points: 300000
   settling: {window_ms: 50.0, rate_tol: 0.3, energy_tol: 3.0, energy_floor: 0.01, max_fraction: 0.5}   # end of the transient (docs/methods/analysis-decisions.md §5)
-  dimension: {n_offsets: 8, min_occupancy: 5.0, plateau_tol: 0.1, plateau_decades: 0.5, n_ref: 4000, theiler_ms: 1.0, min_pairs: 2000, nolds_points: 4000}
+  dimension: {n_offsets: 8, min_occupancy: 5.0, plateau_tol: 0.1, plateau_decades: 0.5, n_ref: 4000, theiler_ms: 1.0, min_pairs: 2000, nolds_points: 4000, noise_factor: 22.0, noise_f_lo_hz: 3000.0}
   # the chaos stage (docs/methods/analysis-decisions.md §7): twins perturbed at t_perturb_ms, renormalised every
   # t_renorm_ms to min(t_end, t_max_ms) (ms); d0 in (J/m)^(1/2); lam_min in 1/s; K thresholds of the 0-1 test
   chaos: {t_perturb_ms: 5.0, t_max_ms: 100.0, t_renorm_ms: 0.2, d0: 1.0e-9, n_discard: 10, n_batches: 10, lam_min: 10.0, lam_sigmas: 3.0, conv_sigmas: 3.0, K_chaotic: 0.8, K_regular: 0.2, map_max_period: 64, map_rtol: 1.0e-3, zero_one_input: impacts, seed: 0}

@@ -12,6 +12,7 @@ from cylimpact.analysis.dimension import (BoxCounter, compare_on_common_scales, 
                                           correlation_sum, information_dimension, information_from_occupancies,
                                           nolds_correlation_sum, nolds_cross_check, reference_indices, to_unit_cube)
 from cylimpact.analysis.embedding import delay_embed
+from cylimpact.analysis.noise_scales import broadband_sigma, noise_bound
 from cylimpact.analysis.reference_systems import NOBLE_RATIO, lorenz_series, torus_signal
 from cylimpact.analysis.scaling import chord_slope, find_plateau
 from naive_analysis import (fixed_mass_slopes, henon_map, naive_box_occupancies, naive_correlation_sum,
@@ -30,11 +31,14 @@ def limit_cycle(n, dt=0.0371):
 
 @pytest.fixture(scope="module")
 def torus():
-    """Per variant: (points, D1 result, D2 result) with the pipeline's defaults."""
+    """Per variant: (points, D1 result, D2 result) as the pipeline makes them: D1 with the noise
+    bound from the series' own broadband level (analysis.noise_scales)."""
     out = {}
     for name, kw in VARIANTS.items():
-        pts = np.ascontiguousarray(delay_embed(torus_signal(N_TORUS + 2 * LAG, **kw), LAG, 3))
-        out[name] = (pts, information_dimension(pts), correlation_dimension(pts, theiler=THEILER))
+        x = torus_signal(N_TORUS + 2 * LAG, **kw)
+        pts = np.ascontiguousarray(delay_embed(x, LAG, 3))
+        d1, _ = noise_bound(information_dimension(pts), broadband_sigma(x, 9.6e-6, 3000.0))
+        out[name] = (pts, d1, correlation_dimension(pts, theiler=THEILER))
     return out
 
 
@@ -130,18 +134,15 @@ def test_torus_d2_is_two(torus, name):
 
 
 def test_torus_d1_is_two_or_no_scaling_region(torus):
-    """Clean: 2.0 +- 0.1.  Contaminated: no scaling region, or a plateau value that is no ramp
-    value.  The issue asks 2.0 +- 0.1 here too; measured, 1 % noise reads 2.112 (the clean 2.068
-    plus 0.044 from noise, which box counting sees at first order in sigma/eps).  The clean set's
-    own D1 at these scales is above 2 (next test), so the contaminated values are held to 0.12;
-    docs/methods/analysis-decisions.md, "Why D1 reads 2.07-2.11 on the torus"."""
-    clean = torus["clean"][1]
-    assert clean.value == pytest.approx(2.0, abs=0.1)
+    """2.0 +- 0.1 or no scaling region, for every variant.  Measured: clean 2.068, 2 % line 2.084;
+    1 % noise: none above its noise bound (without the bound it read 2.112, the clean value plus
+    0.044 of first-order noise bias); 5 % line: none (its slopes ramp from 2.0 to 2.5)."""
+    assert torus["clean"][1].value == pytest.approx(2.0, abs=0.1)
     for name in VARIANTS:
         d1 = torus[name][1]
-        assert (not d1.plateau.found) or abs(d1.value - 2.0) <= 0.12, (name, d1.value)
-        assert (not d1.plateau.found) or d1.value - clean.value <= 0.05, (name, d1.value)
-    assert not torus["12.7 kHz at 5 %"][1].plateau.found      # its slopes ramp from 2.0 to 2.5
+        assert (not d1.plateau.found) or abs(d1.value - 2.0) <= 0.1, (name, d1.value)
+    assert not torus["12.7 kHz at 5 %"][1].plateau.found
+    assert torus["noise 1 %"][1].extra["eps_min_noise"] > 0.05 > torus["clean"][1].extra["eps_min_noise"]
 
 
 def torus_surface(n, dim, seed=1):

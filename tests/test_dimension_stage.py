@@ -83,3 +83,18 @@ def test_spectra_start_where_the_dimension_stage_starts(stage):
     assert peaks.f1_hz.iloc[0] == pytest.approx(2000.0, abs=2 * peaks.resolution_hz.iloc[0])
     n_analysed = 140_000 - int(round(peaks.t_start_s.iloc[0] / DT))
     assert peaks.resolution_hz.iloc[0] == pytest.approx(1 / (n_analysed * DT), rel=1e-3)
+
+
+def test_noise_bound_from_the_series(stage):
+    """The stage measures the broadband level of the embedded samples and bounds D1's box sides:
+    clean, no bound to speak of; with 1 % white noise, sigma/L as added and eps_min = 22 sigma/L."""
+    _, table, _ = stage
+    assert table.iloc[0].noise_sigma_L < 1e-8 and table.iloc[0].D1_eps_min < 1e-6
+    run = synthetic_run()
+    sigma = 0.01 * np.std(torus_signal(140_000))
+    run.series["Ue2"] = run.series["Ue2"] + sigma * np.random.default_rng(9).standard_normal(140_000)
+    run.params["series_passband_hz"] = "none"                 # raw samples: measured up to Nyquist
+    row = dimensions([run], 0.0864e-3, 3, 100_000, min_start_s=5e-3)[0].iloc[0]
+    assert row.noise_sigma_L * row.length_L == pytest.approx(sigma, rel=0.03)
+    assert row.D1_eps_min == pytest.approx(22.0 * row.noise_sigma_L, rel=1e-12)
+    assert np.isnan(row.D1) or abs(row.D1 - 2.0) <= 0.1

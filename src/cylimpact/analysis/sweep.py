@@ -14,6 +14,7 @@ from cylimpact.analysis.clusters import find_clusters
 from cylimpact.analysis.dimension import (compare_on_common_scales, correlation_dimension, information_dimension,
                                           nolds_cross_check)
 from cylimpact.analysis.embedding import delay_embed, tau_to_samples
+from cylimpact.analysis.noise_scales import MIN_NOISE_BINS, NOISE_SCALE_FACTOR, broadband_sigma, noise_bound
 from cylimpact.analysis.transient import Settling, settling_time
 from cylimpact.model.material import Material
 from cylimpact.model.modes import wavenumbers
@@ -82,7 +83,8 @@ def counts_and_clusters(runs: list, gap_fraction: float, t_ref: float):
 SETTLING_DEFAULTS = {"window_ms": 50.0, "rate_tol": 0.3, "energy_tol": 3.0, "energy_floor": 0.01,
                      "max_fraction": 0.5}
 DIMENSION_DEFAULTS = {"n_offsets": 8, "min_occupancy": 5.0, "plateau_tol": 0.1, "plateau_decades": 0.5,
-                      "n_ref": 4000, "theiler_ms": 1.0, "min_pairs": 2000, "nolds_points": 4000}
+                      "n_ref": 4000, "theiler_ms": 1.0, "min_pairs": 2000, "nolds_points": 4000,
+                      "noise_factor": NOISE_SCALE_FACTOR, "noise_f_lo_hz": 3000.0}
 
 
 def analysis_start(run, min_start_s: float = 0.0, settling: dict | None = None) -> Settling:
@@ -148,23 +150,40 @@ def _plateau_columns(r, name, dim, tol) -> dict:
             f"{name}_saturated": bool(pl.found and r.value >= dim - tol)}
 
 
-def dimension_of_points(pts, dt_s: float, settings: dict | None = None) -> tuple[dict, dict]:
+def dimension_of_points(pts, dt_s: float, settings: dict | None = None,
+                        noise_sigma: float = float("nan")) -> tuple[dict, dict]:
     """D1, D2, the nolds cross-check and their comparison on common scales for (N, d) points.
 
-    dt_s: sample spacing (s), for the Theiler window.  Returns (table columns, curves).
+    dt_s: sample spacing (s), for the Theiler window; noise_sigma: broadband level of the
+    embedded series (its units; NaN: not measured), which bounds D1's box sides from below
+    (`noise_scales.noise_bound`).  Returns (table columns, curves).
     """
     cfg = {**DIMENSION_DEFAULTS, **(settings or {})}
     tol, dec = cfg["plateau_tol"], cfg["plateau_decades"]
     d1 = information_dimension(pts, n_offsets=int(cfg["n_offsets"]), min_occupancy=cfg["min_occupancy"],
                                tol=tol, min_decades=dec)
+    d1, eps_min = noise_bound(d1, noise_sigma, float(cfg["noise_factor"]), tol, dec)
     theiler = int(round(cfg["theiler_ms"] * 1e-3 / dt_s))
     d2 = correlation_dimension(pts, n_ref=int(cfg["n_ref"]), theiler=theiler, min_pairs=int(cfg["min_pairs"]),
                                tol=tol, min_decades=dec)
     dim = np.asarray(pts).shape[1]
-    cols = {"length_L": d1.length, **_plateau_columns(d1, "D1", dim, tol), **_plateau_columns(d2, "D2", dim, tol),
+    cols = {"length_L": d1.length, "noise_sigma_L": noise_sigma / d1.length, "D1_eps_min": eps_min,
+            **_plateau_columns(d1, "D1", dim, tol), **_plateau_columns(d2, "D2", dim, tol),
             "theiler_samples": theiler, **nolds_cross_check(pts, d2, max_points=int(cfg["nolds_points"])),
             **compare_on_common_scales(d1, d2)}
     return cols, {"D1": d1, "D2": d2}
+
+
+def _broadband_sigma(x, dt: float, run, settings: dict | None) -> float:
+    """Broadband level of the embedded samples, between noise_f_lo_hz and the series' pass-band
+    edge (Nyquist for raw samples); NaN when that band is too narrow to measure it."""
+    cfg = {**DIMENSION_DEFAULTS, **(settings or {})}
+    edge = run.params.get("series_passband_hz")        # absent, or "none" (raw samples): Nyquist
+    edge = min(float(edge), 0.5 / dt) if isinstance(edge, (int, float, np.number)) and np.isfinite(edge) else 0.5 / dt
+    f_lo = float(cfg["noise_f_lo_hz"])
+    if (edge - f_lo) * x.size * dt < MIN_NOISE_BINS:
+        return float("nan")
+    return broadband_sigma(x, dt, f_lo, edge)
 
 
 def dimensions(runs: list, tau_s: float, dim: int, n_points: int, quantity: str = "Ue2",
@@ -178,7 +197,8 @@ def dimensions(runs: list, tau_s: float, dim: int, n_points: int, quantity: str 
         st = analysis_start(run, min_start_s, settling)
         x = _analysed_series(run, quantity, st.t_start_s)
         pts = np.ascontiguousarray(delay_embed(x, lag, dim)[-n_points:])
-        cols, curves[k] = dimension_of_points(pts, dt, settings)
+        sigma = _broadband_sigma(x[-(pts.shape[0] + (dim - 1) * lag):], dt, run, settings)
+        cols, curves[k] = dimension_of_points(pts, dt, settings, sigma)
         rows.append({"run": k, **run_id(run), "n_points": int(pts.shape[0]), "lag_samples": lag,
                      "tau_s": lag * dt, **_settling_columns(st), **cols, "status": run.status,
                      **energy_audit(run)})

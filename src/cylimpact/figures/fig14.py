@@ -108,7 +108,7 @@ def _slopes_panel(ax, curves, name, ylabel, title):
     ax.invert_xaxis()
     ax.axhline(2.0, color="0.4", lw=1.5, alpha=0.35)
     ax.set_ylim(0, 3.5)
-    ax.set_xlabel("scale / L (–)  (thin dotted: not well sampled)")
+    ax.set_xlabel("scale / L (–)  (thin dotted: not well sampled" + (", or below the noise bound)" if name == "D1" else ")"))
     ax.set_ylabel(ylabel)
     ax.set_title(title)
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, fontsize=6, frameon=False)
@@ -118,6 +118,12 @@ def _span(values, fmt):
     """'a' or 'a–b' for the smallest and largest of the values."""
     lo, hi = float(np.min(values)), float(np.max(values))
     return fmt.format(lo) if lo == hi else f"{fmt.format(lo)}–{fmt.format(hi)}"
+
+
+def _noise_bound_text(d):
+    """', D1 box sides >= eps_min (the noise bound)' over the runs, or '' if none was measured."""
+    eps = d["D1_eps_min"].dropna() if "D1_eps_min" in d else []
+    return f"; D1 box sides ≥ {_span(eps, '{:.2g}')} L (noise bound)" if len(eps) else ""
 
 
 def draw(ctx):
@@ -141,6 +147,7 @@ def draw(ctx):
     fig.suptitle("Fig. 14 — information dimension $D_1$ and correlation dimension $D_2$ of the reconstructed "
                  "attractor against the clearance\n"
                  + caption(spec, f"3-D delay embedding of $U_{{e2}}$, τ = {tau:.4g} ms, {npts} points after the "
-                                 f"transient (from {starts} ms), run end {spec['t_end_ms']} ms"), fontsize=8)
+                                 f"transient (from {starts} ms), run end {spec['t_end_ms']} ms"
+                                 + _noise_bound_text(d)), fontsize=8)
     fig.tight_layout()
     return fig

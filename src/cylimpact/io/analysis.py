@@ -47,7 +47,7 @@ _CURVE_DATASETS = {
     "D1": (("scale", "scale", "1 (box side eps / L)"), ("log_inv_scale", "x", "1 (ln(1/eps))"),
            ("info", "y", "nats (I(eps), mean over grid offsets)"),
            ("local_slope", "slope", "1 (dI/dln(1/eps) between neighbouring eps)"),
-           ("admissible", "ok", "1 (mean occupancy >= min_occupancy)"),
+           ("admissible", "ok", "1 (mean occupancy >= min_occupancy and eps >= the noise bound eps_min_noise)"),
            ("n_boxes", "counts", "1 (occupied boxes, mean over offsets)")),
     "D2": (("scale", "scale", "1 (radius r / L)"), ("log_inv_scale", "x", "1 (ln(1/r))"),
            ("minus_log_C", "y", "1 (-ln C(r))"),
@@ -59,9 +59,12 @@ _CURVE_DATASETS = {
 
 def _plateau_attrs(r) -> dict:
     pl = r.plateau
-    return {"value": r.value, "err": r.err, "plateau_i0": pl.i0, "plateau_i1": pl.i1,
-            "plateau_scale_hi": pl.scale_hi, "plateau_scale_lo": pl.scale_lo, "plateau_decades": pl.decades,
-            "reason": pl.reason or "plateau"}
+    out = {"value": r.value, "err": r.err, "plateau_i0": pl.i0, "plateau_i1": pl.i1,
+           "plateau_scale_hi": pl.scale_hi, "plateau_scale_lo": pl.scale_lo, "plateau_decades": pl.decades,
+           "reason": pl.reason or "plateau"}
+    if "eps_min_noise" in r.extra:                  # D1: the noise bound (fraction of L; NaN: not measured)
+        out["eps_min_noise"] = float(r.extra["eps_min_noise"])
+    return out
 
 
 def write_dimension_curves(path, curves: dict, runs: list, table=None):

@@ -98,3 +98,14 @@ def test_noise_bound_from_the_series(stage):
     assert row.noise_sigma_L * row.length_L == pytest.approx(sigma, rel=0.03)
     assert row.D1_eps_min == pytest.approx(22.0 * row.noise_sigma_L, rel=1e-12)
     assert np.isnan(row.D1) or abs(row.D1 - 2.0) <= 0.1
+
+
+def test_every_column_is_documented(stage):
+    """docs/schema.md's dimension.csv section names every column the stage writes."""
+    from pathlib import Path
+
+    _, table, _ = stage
+    doc = (Path(__file__).resolve().parents[1] / "docs" / "schema.md").read_text()
+    section = doc[doc.index("### `dimension.csv`"):doc.index("### `dimension_curves.h5`")]
+    missing = [c for c in table.columns if f"`{c}`" not in section]
+    assert not missing, missing

@@ -159,16 +159,16 @@ def test_torus_d1_excess_belongs_to_the_3d_surface_not_the_estimator():
     D2 is 2.00.  In 5-D (an embedding, none of that) box counting gives 2.0 on the same scales.
     Measured: box 2.076 (3-D), 2.047 (4-D), 2.007 (5-D); nearest neighbours 2.11 at 0.05 L falling
     to 2.02 at 0.003 L; D2 2.006."""
-    n = 300_000
-    d3, d5 = information_dimension(torus_surface(n, 3)), information_dimension(torus_surface(n, 5))
+    surface3 = torus_surface(300_000, 3)
+    d3, d5 = information_dimension(surface3), information_dimension(torus_surface(300_000, 5))
     lo, hi = np.log(1 / 0.088), np.log(1 / 0.022)
     box3, box5 = chord_slope(d3.x, d3.y, lo, hi), chord_slope(d5.x, d5.y, lo, hi)
     assert box3 >= 2.05 and abs(box5 - 2.0) <= 0.04, (box3, box5)
-    r, slope = fixed_mass_slopes(torus_surface(n, 3), ks=2 ** np.arange(2, 12))     # r from 0.05 to 0.003 L
+    r, slope = fixed_mass_slopes(surface3, ks=2 ** np.arange(2, 12))      # r from 0.05 to 0.003 L
     coarse = r / d3.length >= 0.02
     assert coarse.sum() >= 3 and np.all(slope[coarse] >= 2.05), (r / d3.length, slope)
     assert slope[-1] <= 2.04 and slope[-1] < slope[0] - 0.05        # ... and it tends to 2 at fine scales
-    assert correlation_dimension(torus_surface(n, 3)).value == pytest.approx(2.0, abs=0.03)
+    assert correlation_dimension(surface3).value == pytest.approx(2.0, abs=0.03)
 
 
 def test_torus_l_is_the_analysed_set(torus):

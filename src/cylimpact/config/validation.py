@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 
+from cylimpact.config.cells import MIN_CELLS, whole_cells
 from cylimpact.config.cost import check_costs
 from cylimpact.config.errors import ConfigError, key
 from cylimpact.config.schema import check_schema, figure_needs
@@ -111,10 +112,11 @@ def _check_wave(cfg, sw, where, g):
     for h_um in res["h_um"]:
         h = h_um * 1e-6
         for name, (a, b) in (("b1 - a1", (g["a1"], g["b1"])), ("b2 - b1", (g["b1"], g["b2"]))):
-            if not _is_multiple(b - a, h):
+            if whole_cells(b - a, h) is None:
                 raise ConfigError(f"config: {h_key} = {h_um} is not allowed for geometry '{sw['geometry']}': "
-                                  f"{name} = {b - a:g} m is not a whole number of cells of {h_um} um; "
-                                  "allowed: cell widths dividing both wall thicknesses")
+                                  f"{name} = {b - a:g} m is not a whole number (>= {MIN_CELLS}) of cells of "
+                                  f"{h_um} um; allowed: cell widths dividing both wall thicknesses at least "
+                                  f"{MIN_CELLS} times")
         if res["series"] and not _is_multiple(res["series"]["sample_dt_s"], h / C):
             raise ConfigError(f"config: {h_key} = {h_um} is not allowed with '{where}.series': the wave solver's step "
                               f"h/C = {h / C:.6g} s does not divide the series' sample interval "

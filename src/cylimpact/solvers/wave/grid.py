@@ -19,10 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from cylimpact.config.cells import MIN_CELLS, whole_cells
 from cylimpact.model.material import Geometry, Material
-
-CELL_TOL = 1e-9   # (b1 - a1)/h and (b2 - b1)/h must be integers to this (relative) tolerance
-MIN_CELLS = 2     # cells per cylinder at least
 
 
 @dataclass(frozen=True)
@@ -72,16 +70,15 @@ class Grid:
 
 def cell_counts(geometry: Geometry, h: float) -> tuple[int, int]:
     """(cells in the inner, cells in the outer cylinder) for cell width h (m); ValueError if h
-    does not divide b1 - a1 and b2 - b1 (to CELL_TOL) or leaves fewer than MIN_CELLS."""
+    does not divide b1 - a1 and b2 - b1 or leaves fewer than MIN_CELLS (config.cells, the one rule)."""
     if not (isinstance(h, (int, float, np.floating)) and math.isfinite(h) and h > 0):
         raise ValueError(f"h_mm: the cell width must be a finite number > 0, got h = {h!r} m")
     out = []
     for name, length in (("b1 - a1", geometry.b1 - geometry.a1), ("b2 - b1", geometry.b2 - geometry.b1)):
-        x = length / h
-        n = int(round(x))
-        if abs(x - n) > CELL_TOL * max(1.0, x) or n < MIN_CELLS:
+        n = whole_cells(length, h)
+        if n is None:
             raise ValueError(f"h_mm = {h * 1e3!r}: the cell width must divide {name} = {length!r} m "
-                             f"into an integer number (>= {MIN_CELLS}) of cells; got {x!r}")
+                             f"into an integer number (>= {MIN_CELLS}) of cells; got {length / h!r}")
         out.append(n)
     return out[0], out[1]
 

@@ -51,3 +51,24 @@ def test_reasons_follow_the_method():
     # a claim the wave solver has no reason of its own for keeps the common one
     s3m, s3w = (t[t.id == "S3"].iloc[0].note for t in (modal, wave))
     assert s3m == s3w
+
+
+def _dimension_table(d1, settled):
+    n = len(d1)
+    nan = [np.nan] * n
+    return pd.DataFrame({"delta_e": [0.3, 0.6, 1.5][:n], "n_points": [300_000] * n, "D1": d1, "D1_err": [0.05] * n,
+                         "D1_scale_hi": [0.2] * n, "D1_scale_lo": [0.02] * n, "D1_saturated": [False] * n,
+                         "D2": [2.0] * n, "D2_err": [0.05] * n, "D2_scale_hi": [0.2] * n, "D2_scale_lo": [0.01] * n,
+                         "D2_saturated": [False] * n, "D1_ge_D2": ["not compared"] * n, "common_hi": nan,
+                         "common_lo": nan, "D1_common": nan, "D2_common": nan, "settled": settled})
+
+
+def test_d1_claim_reads_plateaus_and_says_how_many_runs_settled():
+    """Below De = 1: the mean of the plateau values against 2.0 +- 0.2; none -> 'no scaling region'
+    (disagrees); the note counts the settled runs among those below De = 1."""
+    d1, _ = report.dimension_claims(_dimension_table([2.05, np.nan, 2.9], [True, False, True]))
+    assert d1["verdict"] == "agrees" and d1["value_num"] == 2.05
+    assert "1 of 2 clearances have a D1 plateau" in d1["note"] and "(1 of 2 settled; the others start" in d1["note"]
+    none, _ = report.dimension_claims(_dimension_table([np.nan, np.nan], [True, True]))
+    assert none["verdict"] == "disagrees" and none["our_value"] == "no scaling region"
+    assert "(2 of 2 settled)" in none["note"]

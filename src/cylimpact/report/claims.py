@@ -207,6 +207,14 @@ def _dimension_note(r) -> str:
     return f"{r.delta_e:g}: {one('D1')}, {one('D2')}{cmp}"
 
 
+def _settled_text(d: pd.DataFrame) -> str:
+    """' (k of n settled; the others start at the settling cap)' from the table's settled column."""
+    if "settled" not in d or not len(d):
+        return ""
+    k = int(d.settled.astype(bool).sum())
+    return f" ({k} of {len(d)} settled" + ("; the others start at the settling cap)" if k < len(d) else ")")
+
+
 def dimension_claims(dim: pd.DataFrame | None) -> list:
     """D1 below De = 1.0 (plateau values only; 'no scaling region' is reported as such) and D1 >= D2."""
     if dim is None or dim.empty:
@@ -218,7 +226,8 @@ def dimension_claims(dim: pd.DataFrame | None) -> list:
     pts = int(d.n_points.min()) if len(d) else 0
     note = (f"{len(found)} of {len(d)} clearances have a D1 plateau below the embedding dimension (local slope within "
             f"±0.1 over >= 0.5 decade); "
-            f">= {pts} points each, from the end of the transient; per run: " + "; ".join(_dimension_note(r) for r in d.itertuples()))
+            f">= {pts} points each, from the end of the transient{_settled_text(d)}; per run: "
+            + "; ".join(_dimension_note(r) for r in d.itertuples()))
     if len(found):
         d1 = _row("D1", "information dimension D_I below De = 1.0 (mean of the plateaus)", 2.0, float(found.D1.mean()),
                   "1", 0.2, "Fig 14 sweep (dimension.csv)", note)

@@ -31,7 +31,7 @@ close pairs below their spacing ~ M^(-1/2)).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numba import njit
@@ -234,14 +234,29 @@ def information_dimension(points, n_offsets=8, min_occupancy=5.0, tol=0.1, min_d
     eps, info, nb, length = box_information_curve(points, scales, n_offsets, estimator, seed)
     x, y = np.log(1.0 / eps), info.mean(axis=1)
     ok = n / nb >= min_occupancy
-    pl = find_plateau(x, y, ok, tol, min_decades)
-    spread = np.nan
-    if pl.found and n_offsets > 1:
-        per = (info[pl.i1] - info[pl.i0]) / (x[pl.i1] - x[pl.i0])
-        spread = float(np.std(per, ddof=1) / np.sqrt(n_offsets))
+    pl, spread = _plateau_and_spread(x, y, info, ok, tol, min_decades)
     return DimensionResult("D1", pl.value, pl.err, pl, eps, x, y, local_slopes(x, y), ok, nb, length, n,
                            {"n_offsets": n_offsets, "offset_sem": spread, "min_occupancy": min_occupancy,
                             "estimator": estimator, "info_per_offset": info})
+
+
+def _plateau_and_spread(x, y, info, ok, tol, min_decades):
+    """The plateau of I(eps) on the admissible scales, and the standard error of its chord slope
+    over the grid offsets (info: (n_eps, n_offsets); NaN with one offset or no plateau)."""
+    pl = find_plateau(x, y, ok, tol, min_decades)
+    spread = np.nan
+    if pl.found and info.shape[1] > 1:
+        per = (info[pl.i1] - info[pl.i0]) / (x[pl.i1] - x[pl.i0])
+        spread = float(np.std(per, ddof=1) / np.sqrt(info.shape[1]))
+    return pl, spread
+
+
+def with_admissible(d1: DimensionResult, ok, tol=0.1, min_decades=0.5) -> DimensionResult:
+    """D1 with its plateau found again on the scales marked ``ok`` (fewer than `information_dimension`
+    admitted, e.g. after a noise bound)."""
+    ok = np.asarray(ok, bool)
+    pl, spread = _plateau_and_spread(d1.x, d1.y, d1.extra["info_per_offset"], ok, tol, min_decades)
+    return replace(d1, value=pl.value, err=pl.err, plateau=pl, ok=ok, extra={**d1.extra, "offset_sem": spread})
 
 
 def radius_scales(r_max=0.25, r_min=1e-4, steps_per_octave=4):

@@ -20,24 +20,30 @@ from dataclasses import replace
 
 import numpy as np
 
-from cylimpact.analysis.dimension import DimensionResult
-from cylimpact.analysis.scaling import find_plateau
+from cylimpact.analysis.dimension import DimensionResult, with_admissible
 from cylimpact.analysis.spectra import amplitude_spectrum, noise_sigma_from_floor
 
 NOISE_SCALE_FACTOR = 22.0
 MIN_NOISE_BINS = 16        # least spectral bins in the noise band
 
 
+def noise_band(n: int, dt_s: float, f_lo_hz: float, f_hi_hz: float | None = None):
+    """Mask of the rfft bins of n samples (every dt_s s) in (f_lo_hz, f_hi_hz] (default: Nyquist)."""
+    freq = np.fft.rfftfreq(n, dt_s)
+    hi = freq[-1] if f_hi_hz is None else min(float(f_hi_hz), freq[-1])
+    return (freq > f_lo_hz) & (freq <= hi)
+
+
 def broadband_sigma(x, dt_s: float, f_lo_hz: float, f_hi_hz: float | None = None, window: str = "hann") -> float:
     """White-equivalent noise standard deviation of series ``x`` (its units) sampled every dt_s (s):
     from the median amplitude between f_lo_hz and f_hi_hz (default: Nyquist)."""
-    freq, amp = amplitude_spectrum(x, dt_s, window=window)
-    hi = freq[-1] if f_hi_hz is None else min(float(f_hi_hz), freq[-1])
-    sel = (freq > f_lo_hz) & (freq <= hi)
+    n = np.asarray(x).size
+    sel = noise_band(n, dt_s, f_lo_hz, f_hi_hz)
     if sel.sum() < MIN_NOISE_BINS:
-        raise ValueError(f"noise band {f_lo_hz:g}-{hi:g} Hz holds {int(sel.sum())} spectral bins; "
+        raise ValueError(f"noise band from {f_lo_hz:g} Hz holds {int(sel.sum())} spectral bins; "
                          f"need >= {MIN_NOISE_BINS}")
-    return float(noise_sigma_from_floor(np.median(amp[sel]), np.asarray(x).size, window))
+    _, amp = amplitude_spectrum(x, dt_s, window=window)
+    return float(noise_sigma_from_floor(np.median(amp[sel]), n, window))
 
 
 def noise_bound(d1: DimensionResult, sigma: float, factor: float = NOISE_SCALE_FACTOR, tol: float = 0.1,
@@ -50,24 +56,12 @@ def noise_bound(d1: DimensionResult, sigma: float, factor: float = NOISE_SCALE_F
     """
     if not (factor >= 0 and (np.isnan(sigma) or sigma >= 0)):
         raise ValueError(f"sigma and factor must be >= 0 (sigma may be NaN), got {sigma!r}, {factor!r}")
-    if np.isnan(sigma):
-        return replace(d1, extra={**d1.extra, "eps_min_noise": float("nan")}), float("nan")
-    eps_min = factor * sigma / d1.length
-    ok = d1.ok & (d1.scale >= eps_min)
-    if np.array_equal(ok, d1.ok):
-        return replace(d1, extra={**d1.extra, "eps_min_noise": eps_min}), eps_min
-    pl = find_plateau(d1.x, d1.y, ok, tol, min_decades)
-    if not pl.found:
-        pl = replace(pl, reason=f"{pl.reason} above the noise bound eps >= {eps_min:.3g} L "
-                                f"({factor:g} x the broadband sigma)")
-    extra = {**d1.extra, "offset_sem": _offset_sem(d1, pl), "eps_min_noise": eps_min}
-    return replace(d1, value=pl.value, err=pl.err, plateau=pl, ok=ok, extra=extra), eps_min
-
-
-def _offset_sem(d1: DimensionResult, pl) -> float:
-    """Standard error of the plateau chord slope over the grid offsets (as `information_dimension`)."""
-    info = d1.extra.get("info_per_offset")
-    if not pl.found or info is None or info.shape[1] < 2:
-        return float("nan")
-    per = (info[pl.i1] - info[pl.i0]) / (d1.x[pl.i1] - d1.x[pl.i0])
-    return float(np.std(per, ddof=1) / np.sqrt(info.shape[1]))
+    eps_min = float("nan") if np.isnan(sigma) else factor * sigma / d1.length
+    ok = d1.ok if np.isnan(eps_min) else d1.ok & (d1.scale >= eps_min)
+    out = d1
+    if not np.array_equal(ok, d1.ok):
+        out = with_admissible(d1, ok, tol, min_decades)
+        if not out.plateau.found:
+            why = f"{out.plateau.reason} above the noise bound eps >= {eps_min:.3g} L ({factor:g} x the broadband sigma)"
+            out = replace(out, plateau=replace(out.plateau, reason=why))
+    return replace(out, extra={**out.extra, "eps_min_noise": eps_min}), eps_min

@@ -14,7 +14,7 @@ from cylimpact.analysis.clusters import find_clusters
 from cylimpact.analysis.dimension import (compare_on_common_scales, correlation_dimension, information_dimension,
                                           nolds_cross_check)
 from cylimpact.analysis.embedding import delay_embed, tau_to_samples
-from cylimpact.analysis.noise_scales import MIN_NOISE_BINS, NOISE_SCALE_FACTOR, broadband_sigma, noise_bound
+from cylimpact.analysis.noise_scales import MIN_NOISE_BINS, NOISE_SCALE_FACTOR, broadband_sigma, noise_band, noise_bound
 from cylimpact.analysis.transient import Settling, settling_time
 from cylimpact.model.material import Material
 from cylimpact.model.modes import wavenumbers
@@ -174,16 +174,14 @@ def dimension_of_points(pts, dt_s: float, settings: dict | None = None,
     return cols, {"D1": d1, "D2": d2}
 
 
-def _broadband_sigma(x, dt: float, run, settings: dict | None) -> float:
-    """Broadband level of the embedded samples, between noise_f_lo_hz and the series' pass-band
-    edge (Nyquist for raw samples); NaN when that band is too narrow to measure it."""
-    cfg = {**DIMENSION_DEFAULTS, **(settings or {})}
-    edge = run.params.get("series_passband_hz")        # absent, or "none" (raw samples): Nyquist
-    edge = min(float(edge), 0.5 / dt) if isinstance(edge, (int, float, np.number)) and np.isfinite(edge) else 0.5 / dt
-    f_lo = float(cfg["noise_f_lo_hz"])
-    if (edge - f_lo) * x.size * dt < MIN_NOISE_BINS:
+def _broadband_sigma(x, dt: float, run, f_lo_hz: float) -> float:
+    """Broadband level of the embedded samples, between f_lo_hz and the series' pass-band edge
+    (Nyquist for raw samples, whose edge is stored as 'none'); NaN when that band is too narrow."""
+    edge = run.params.get("series_passband_hz")
+    edge = None if edge is None or isinstance(edge, str) else float(edge)
+    if noise_band(x.size, dt, f_lo_hz, edge).sum() < MIN_NOISE_BINS:
         return float("nan")
-    return broadband_sigma(x, dt, f_lo, edge)
+    return broadband_sigma(x, dt, f_lo_hz, edge)
 
 
 def dimensions(runs: list, tau_s: float, dim: int, n_points: int, quantity: str = "Ue2",
@@ -191,13 +189,14 @@ def dimensions(runs: list, tau_s: float, dim: int, n_points: int, quantity: str 
     """D1 (box counting) and D2 (correlation sum, nolds cross-check) of the delay embedding of
     `quantity`, from the end of each run's transient: the last ``n_points`` vectors after it."""
     rows, curves = [], {}
+    f_lo = float({**DIMENSION_DEFAULTS, **(settings or {})}["noise_f_lo_hz"])
     for k, run in enumerate(runs):
         dt = float(run.series["t"][1] - run.series["t"][0])
         lag = tau_to_samples(tau_s, dt)
         st = analysis_start(run, min_start_s, settling)
         x = _analysed_series(run, quantity, st.t_start_s)
         pts = np.ascontiguousarray(delay_embed(x, lag, dim)[-n_points:])
-        sigma = _broadband_sigma(x[-(pts.shape[0] + (dim - 1) * lag):], dt, run, settings)
+        sigma = _broadband_sigma(x[-(pts.shape[0] + (dim - 1) * lag):], dt, run, f_lo)
         cols, curves[k] = dimension_of_points(pts, dt, settings, sigma)
         rows.append({"run": k, **run_id(run), "n_points": int(pts.shape[0]), "lag_samples": lag,
                      "tau_s": lag * dt, **_settling_columns(st), **cols, "status": run.status,

@@ -13,6 +13,8 @@ also counts other processes' slices), min / median / max over --repeat runs afte
   run's matrices), stepping (marginal ns per mode-step x mode-steps) and the rest (event search,
   bookkeeping), the projection kind (dense panels: bit-identical to the old BLAS products;
   H-matrix above projection.STRUCTURED_ABOVE_N) and its relative error against the dense product;
+  beside them the operations per event (grid steps, step searches, search midpoints and their
+  mode-evaluations, Newton closings: kernel.Workspace.tally) and the floor they imply (EVENT_FLOOR);
 * solver_twin.csv: a 100 ms ModalTwin at Delta_e = 0.5 (perturbed at 5 ms, renormalised every
   0.2 ms, the chaos stage's protocol) at N = 200 ... 1600, and the N-doubling ratios;
 * solver_structured.csv: the H-matrix path against the dense path on one 50 ms run per N > 256
@@ -53,6 +55,14 @@ PARTS = ("kernel", "events", "twin", "structured", "grid", "sweep", "vec")
 # 512-bit loads and 1 x 512-bit store per cycle from L1 (assumed: no performance counters here).
 ROOFLINE = dict(ops_per_mode_step=6, load_bytes=48, store_bytes=16, ghz=2.6, ops_per_cycle=16,
                 load_bytes_per_cycle=128, store_bytes_per_cycle=64)
+# The floor of one refined event from its operations (counted by the kernels' Workspace.tally), at the
+# same assumed peak: the projection's 4 N^2 FMAs and 2 N^2 doubles of panels (both directions' panels,
+# 4 N^2 doubles, exceed the 1 MiB L2 from N = 180 on, so they stream from L3 at an assumed 32 B per
+# cycle); every midpoint of the dyadic search, every search's step back and every grid step is one
+# pass over the state's M modes at the stepping loop's 6 ops and 64 bytes per mode; per event two
+# in-order sums (_event_sums before, _stretch_sums after: latency-bound chains, 3 cycles per mode,
+# the FP add latency) and two cis() passes (~30 ops per mode).
+EVENT_FLOOR = dict(l3_bytes_per_cycle=32, chain_cycles_per_mode=3.0, cis_ops_per_mode=30)
 
 
 def roofline_ns():
@@ -149,6 +159,39 @@ def projection_us(model, repeat):
     return w / (2 * k) * 1e6, err, "H-matrix" if pan.structured else "dense panels"
 
 
+def event_ops(model, t_end=0.05, rate=5000):
+    """Operations per event of the 50 ms refined run (one run, Workspace.tally): grid steps, step
+    searches, search midpoints and their mode-evaluations, Newton closings, the mean modes per step
+    (time-weighted over the two states), and the floor of one event (EVENT_FLOOR) in microseconds."""
+    from cylimpact.solvers.modal import event_loop, kernel as K
+
+    pr = simulate.prepare(model, t_end, 100, "refined", True, rate)
+    smp = simulate._sampling(model, (), np.zeros((0, 1)), 0, 1, np.inf)
+    ev = simulate.event_table(rate * (int(np.ceil(t_end * 1e3)) + 1) + 2)
+    n_ev = event_loop.run_loop(pr.tab, pr.prj, pr.phy, pr.ctl, smp, pr.work, ev, pr.s0, pr.wr, pr.wi,
+                               model.n_modes)[0]
+    if n_ev == 0:
+        return {}
+    N, tal = model.n_modes, pr.work.tally
+    t = np.concatenate([[0.0], ev.time[:n_ev], [t_end]])
+    before = np.concatenate([ev.kind[:n_ev] == 1, [ev.kind[n_ev - 1] == 2]])  # separated before each event / the end
+    m_mean = float(np.sum(np.diff(t) * np.where(before, 2 * N, N)) / t_end)
+    per = lambda k: tal[k] / n_ev  # noqa: E731
+    r, f = ROOFLINE, EVENT_FLOOR
+    pass_cycles = max(r["ops_per_mode_step"] / r["ops_per_cycle"],
+                      (r["load_bytes"] + r["store_bytes"]) / r["load_bytes_per_cycle"])  # per mode
+    proj = max(4 * N * N / r["ops_per_cycle"], 16 * N * N / f["l3_bytes_per_cycle"])
+    search = (tal[K.TALLY_NODE_MODES] + tal[K.TALLY_SEARCHES] * m_mean) / n_ev * pass_cycles
+    stepping = per(K.TALLY_STEPS) * m_mean * pass_cycles
+    passes = 3 * N * (f["chain_cycles_per_mode"] + f["cis_ops_per_mode"] / r["ops_per_cycle"])  # 2N + N modes
+    us = lambda c: c / (r["ghz"] * 1e3)  # noqa: E731
+    return dict(steps_per_event=per(K.TALLY_STEPS), searches_per_event=per(K.TALLY_SEARCHES),
+                midpoints_per_event=per(K.TALLY_NODES), midpoint_modes_per_event=per(K.TALLY_NODE_MODES),
+                newton_per_event=per(K.TALLY_NEWTON), mean_modes_per_step=m_mean,
+                floor_projection_us=us(proj), floor_search_us=us(search), floor_stepping_us=us(stepping),
+                floor_event_passes_us=us(passes), floor_us_per_event=us(proj + search + stepping + passes))
+
+
 def event_rows(Ns, repeat, kernel):
     """The 50 ms run at Delta_e = 0.5 per N (event cap 5000/ms so that large N completes)."""
     rows = []
@@ -167,7 +210,7 @@ def event_rows(Ns, repeat, kernel):
                          **stats("us_per_event_all_in", per), **stats("projection_us", p_us),
                          stepping_us_per_event=stepping / n_ev * 1e6,
                          rest_us_per_event=float(np.median(per)) - float(np.median(p_us)) - stepping / n_ev * 1e6,
-                         projection=kind, projection_rel_error_vs_dense=err))
+                         projection=kind, projection_rel_error_vs_dense=err, **event_ops(model)))
         print(_fmt(rows[-1]), flush=True)
     return pd.DataFrame(rows)
 
@@ -326,6 +369,8 @@ def plot(kernel, events, twin, grid, sweep, path):
                         label="stepping (marginal ns/mode-step)")
         ax.errorbar(e.N, e.us_per_event_all_in_median, yerr=[e.us_per_event_all_in_median - e.us_per_event_all_in_min,
                     e.us_per_event_all_in_max - e.us_per_event_all_in_median], fmt="ko-", ms=4, label="all in (min/med/max)")
+        if "floor_us_per_event" in e:
+            ax.plot(e.N, e.floor_us_per_event, "k:", label="floor: operations x assumed peak")
         old = _before(path, "solver_events")
         if len(old):
             ax.plot(old.N, old.us_per_event_all_in_median, "s--", color="grey", ms=4, label="before (BLAS products)")

@@ -48,8 +48,12 @@ StateTables = namedtuple("StateTables", "Ms omega omax cr ci dyr dyi kn a b f0 f
 # (2, Q), the output array (n_samples, Q), and the grid indices i0 + k every of the samples.
 Sampling = namedtuple("Sampling", "wre wim x0 x1 out i0 every")
 # Scratch of the event search: amplitude slots, the stack of sub-intervals, the free-slot list,
-# and the amplitudes at the start of a stretch.
-Workspace = namedtuple("Workspace", "ws_r ws_i st_l st_f st_k st_s free ref_r ref_i")
+# the amplitudes at the start of a stretch, and the operation tally (TALLY_* counters, int64).
+Workspace = namedtuple("Workspace", "ws_r ws_i st_l st_f st_k st_s free ref_r ref_i tally")
+# Counters of Workspace.tally, summed over every advance() that uses the workspace (the benchmark's
+# operations per event; they change no arithmetic): grid steps, step searches, midpoints evaluated
+# by the dyadic search, mode-evaluations of those midpoints (sum of M), Newton closings.
+TALLY_STEPS, TALLY_SEARCHES, TALLY_NODES, TALLY_NODE_MODES, TALLY_NEWTON = range(5)
 
 # pi/2 in three parts of <= 32 significant bits (fdlibm's pio2_1, pio2_2, pio2_3): q * part is
 # exact for |q| < 2^21, and pi/2 - sum(parts) = 8.5e-32.
@@ -233,14 +237,14 @@ def make_workspace(levels, M):
 
     (ws_r, ws_i): amplitude slots, (levels + 3, M); stack of sub-intervals: left ends (s), end
     values and width (f_l, f'_l, f_r, f'_r, h), levels, slot indices; the free-slot list; (ref_r, ref_i): the
-    amplitudes at the start of a stretch between events, (M,).  Rows are padded to whole cache
-    lines and aligned (aligned.py).
+    amplitudes at the start of a stretch between events, (M,); tally: zeroed operation counters
+    (TALLY_*).  Rows are padded to whole cache lines and aligned (aligned.py).
     """
     n = levels + 3
     Mp = padded(M)
     return Workspace(aligned_zeros((n, Mp)), aligned_zeros((n, Mp)), np.empty(n), np.empty((n, 5)),
                      np.empty(n, np.int64), np.empty(n, np.int64), np.empty(n, np.int64), aligned_zeros(Mp),
-                     aligned_zeros(Mp))
+                     aligned_zeros(Mp), np.zeros(8, np.int64))
 
 
 @njit(cache=True, inline="always")
@@ -283,6 +287,7 @@ def first_root_dyadic(work, M, dyr, dyi, a, b, f0, f1, alpha, sgn, k2, l, dt, tm
                 return l
             drop = _excluded(fl, dl, fr, dr, h, k2)
         if not drop and k >= kn and fr <= 0.0 and not straddle and _monotone(dl, dr, h, k2):
+            work.tally[TALLY_NEWTON] += 1
             return _newton(row(ws_r, sl, M), row(ws_i, sl, M), omega, a, b, f0, f1, alpha, sgn, l, h, fl, dl, tol)
         if not drop and k >= K:
             if fr <= 0.0 and not straddle:
@@ -296,6 +301,8 @@ def first_root_dyadic(work, M, dyr, dyi, a, b, f0, f1, alpha, sgn, k2, l, dt, tm
         nfree -= 1
         nw = free[nfree]
         nodes += 1
+        work.tally[TALLY_NODES] += 1
+        work.tally[TALLY_NODE_MODES] += M
         if nodes > SEARCH_NODE_BUDGET:
             return GAVE_UP
         m = l + 0.5 * h
@@ -429,6 +436,7 @@ def advance(wr, wi, s, tab, smp, work, alpha, dt, t_s, i0, i_end, paper, closing
     n_out = out.shape[0]
     for i in range(i0, i_end + 1):
         t = i * dt
+        work.tally[TALLY_STEPS] += 1
         if i == i0 or (i - i0) % RESYNC == 0:
             _set_from_reference(wr, wi, wr0, wi0, omega, t - t_s, cis_fast(tab.omax[s], t - t_s))
             f, d = _sums(wr, wi, a, b)
@@ -446,6 +454,7 @@ def advance(wr, wi, s, tab, smp, work, alpha, dt, t_s, i0, i_end, paper, closing
                     _sample(wr, wi, wre, wim, x0, x1, p, out, k)  # pre-event state
                 return EVENT_FOUND, t, i, peak, sgn, t_armed
         elif can_event and (fi <= 0.0 or not _excluded(fp, dp, fi, di, t - tp, k2)):
+            work.tally[TALLY_SEARCHES] += 1
             tr, sgn_new, ta = _search_step(wr, wi, M, s, tab, work, alpha, sgn, k2, fp, dp, tp, fi, di,
                                            t, dt, i == i0, hmin, tol)
             if tr == GAVE_UP:

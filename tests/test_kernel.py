@@ -56,14 +56,17 @@ def test_rotations_match_complex_exponential(s_max):
         assert np.abs(xr + 1j * xi - ref).max() <= 4 * np.finfo(float).eps * np.abs(w).max()
 
 
-def _search(omega, w, a, f0, dt, tol=5e-13):
-    """Call first_root_dyadic on [0, dt] as kernel.advance does; returns (root or -1, f)."""
+def _search(omega, w, a, f0, dt, tol=5e-13, keep=None):
+    """Call first_root_dyadic on [0, dt] as kernel.advance does; returns (root or -1, f).  The
+    workspace is appended to the list `keep` if given (its tally counts the search's work)."""
     M = omega.size
     b = -a * omega
     levels = int(np.ceil(np.log2(dt / tol)))
     ang = omega[None, :] * dt / 2.0 ** np.arange(1, levels + 1)[:, None]
     work = kernel.make_workspace(levels, M)
     work[0][0, :M], work[1][0, :M] = w.real, w.imag  # rows are padded to whole cache lines
+    if keep is not None:
+        keep.append(work)
     k2 = np.sum(np.abs(a) * omega**2 * np.abs(w))
     kn = min(levels, max(0, int(np.ceil(np.log2(dt * omega.max() / 0.01)))))
 
@@ -147,3 +150,55 @@ def test_borrowed_views_are_the_numpy_slices():
     r, p, g, rr = views(a2, a3, a1, 2, 4, 1, 3)
     assert np.array_equal(r, a2[2, :4]) and a2[2, 0] == 14.0 + 1000.0
     assert np.array_equal(p, a3[1]) and np.array_equal(g, a1[3:7]) and np.array_equal(rr, a2[3:5])
+
+
+def test_tally_counts_the_midpoints_of_a_search():
+    """Workspace.tally (the benchmark's operations per event): a step certified from its ends
+    (f >= f0 - sum |a w| > k2 dt^2 / 8 above zero) costs no midpoint; the near-miss dip of
+    test_dip_inside_a_step... cannot be certified without bisecting, and every midpoint is one
+    evaluation of all M modes; at most one Newton closing per search."""
+    T = kernel
+    rng = np.random.default_rng(3)
+    dt = 0.8e-6
+    omega, w, a = _modes(40, rng, top=1e5)                  # omega dt <= 0.08: small curvature term
+    big = 10.0 * np.sum(np.abs(a * w))
+    keep = []
+    root, _ = _search(omega, w, a, big, dt, keep=keep)
+    tally = keep[0].tally
+    assert root == -1.0 and tally[T.TALLY_NODES] == 0 and tally[T.TALLY_NODE_MODES] == 0
+    centred = None
+    while centred is None:
+        omega, w, a = _modes(50, rng, top=2e7)
+        centred = _centred_minimum(omega, w, a, dt, 0.4)
+    w, vmin = centred
+    for sign in (-1.0, 1.0):
+        keep = []
+        root, _ = _search(omega, w, a, -vmin + sign * 1e-4 * np.sum(np.abs(a * w)), dt, keep=keep)
+        tally = keep[0].tally
+        assert (root == -1.0) == (sign > 0)
+        assert tally[T.TALLY_NODES] >= 2                    # at least the step's midpoint and one below
+        assert tally[T.TALLY_NODE_MODES] == omega.size * tally[T.TALLY_NODES]
+        assert tally[T.TALLY_NEWTON] <= 1 and tally[T.TALLY_STEPS] == tally[T.TALLY_SEARCHES] == 0
+
+
+
+def test_tally_counts_every_grid_step_of_a_run():
+    """A run with no contact (Delta_e = 100: the gap cannot close) steps every grid point once and
+    searches none: steps = t_end / dt with the paper's dt = ((b2 - a1)/C)/n."""
+    from cylimpact.model.eigen_table import build_eigen_set
+    from cylimpact.model.material import Geometry
+    from cylimpact.solvers.modal import event_loop, simulate
+    from cylimpact.solvers.modal.model import build_model
+
+    geo, n, t_end = Geometry(0.2, 0.4, 0.6), 50, 2e-3
+    eig = build_eigen_set(geo, 10)
+    model = build_model(eig, 100.0)
+    pr = simulate.prepare(model, t_end, n, "refined", True, 400)
+    dt = (geo.b2 - geo.a1) / eig.material.wave_speed / n
+    smp = simulate._sampling(model, (), np.zeros((0, 1)), 0, 1, np.inf)
+    n_ev, code, _, _ = event_loop.run_loop(pr.tab, pr.prj, pr.phy, pr.ctl, smp, pr.work, simulate.event_table(8),
+                                           pr.s0, pr.wr, pr.wi, model.n_modes)
+    tally = pr.work.tally
+    assert n_ev == 0 and code == event_loop.DONE
+    assert tally[kernel.TALLY_STEPS] == round(t_end / dt)
+    assert tally[kernel.TALLY_SEARCHES] == tally[kernel.TALLY_NODES] == 0

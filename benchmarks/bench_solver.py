@@ -56,13 +56,15 @@ PARTS = ("kernel", "events", "twin", "structured", "grid", "sweep", "vec")
 ROOFLINE = dict(ops_per_mode_step=6, load_bytes=48, store_bytes=16, ghz=2.6, ops_per_cycle=16,
                 load_bytes_per_cycle=128, store_bytes_per_cycle=64)
 # The floor of one refined event from its operations (counted by the kernels' Workspace.tally), at the
-# same assumed peak: the projection's 4 N^2 FMAs and 2 N^2 doubles of panels (both directions' panels,
-# 4 N^2 doubles, exceed the 1 MiB L2 from N = 180 on, so they stream from L3 at an assumed 32 B per
-# cycle); every midpoint of the dyadic search, every search's step back and every grid step is one
+# same assumed peak: the projection's 2 FMAs per stored double of the two matrices (dense: 4 N^2 FMAs
+# over 2 N^2 doubles; H-matrix: hmatrix.storage) at 64 B per cycle from L2 or, when what both
+# directions read exceeds the 1 MiB L2 (dense: 4 N^2 doubles, from N = 180 on), 32 B per cycle from
+# L3 (assumed); every midpoint of the dyadic search, every search's step back and every grid step is one
 # pass over the state's M modes at the stepping loop's 6 ops and 64 bytes per mode; per event two
 # in-order sums (_event_sums before, _stretch_sums after: latency-bound chains, 3 cycles per mode,
 # the FP add latency) and two cis() passes (~30 ops per mode).
-EVENT_FLOOR = dict(l3_bytes_per_cycle=32, chain_cycles_per_mode=3.0, cis_ops_per_mode=30)
+EVENT_FLOOR = dict(l2_bytes=2**20, l2_bytes_per_cycle=64, l3_bytes_per_cycle=32, chain_cycles_per_mode=3.0,
+                   cis_ops_per_mode=30)
 
 
 def roofline_ns():
@@ -180,7 +182,15 @@ def event_ops(model, t_end=0.05, rate=5000):
     r, f = ROOFLINE, EVENT_FLOOR
     pass_cycles = max(r["ops_per_mode_step"] / r["ops_per_cycle"],
                       (r["load_bytes"] + r["store_bytes"]) / r["load_bytes_per_cycle"])  # per mode
-    proj = max(4 * N * N / r["ops_per_cycle"], 16 * N * N / f["l3_bytes_per_cycle"])
+    pan = pr.prj.pan
+    if pan.structured:
+        from cylimpact.solvers.modal import hmatrix
+        read = hmatrix.storage(pan.h_it) + hmatrix.storage(pan.h_ot)  # doubles per product; one copy serves both
+        resident = read
+    else:
+        read, resident = 2 * N * N, 4 * N * N
+    rate = f["l2_bytes_per_cycle"] if 8 * resident <= f["l2_bytes"] else f["l3_bytes_per_cycle"]
+    proj = max(2 * read / r["ops_per_cycle"], 8 * read / rate)
     search = (tal[K.TALLY_NODE_MODES] + tal[K.TALLY_SEARCHES] * m_mean) / n_ev * pass_cycles
     stepping = per(K.TALLY_STEPS) * m_mean * pass_cycles
     passes = 3 * N * (f["chain_cycles_per_mode"] + f["cis_ops_per_mode"] / r["ops_per_cycle"])  # 2N + N modes

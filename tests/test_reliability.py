@@ -41,6 +41,18 @@ def _wait_for(wf, pattern, proc, timeout=900):
     raise AssertionError(f"no {pattern} within {timeout} s")
 
 
+def _stop(proc, sig, grace_s=600):
+    """Send sig to the build's process group and wait; SIGINT lets Snakemake finish or cancel its
+    running jobs, which on a loaded machine can take minutes: past grace_s, SIGKILL (still an
+    interruption, and the test's point)."""
+    os.killpg(proc.pid, sig)
+    try:
+        proc.wait(timeout=grace_s)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=60)
+
+
 @pytest.mark.slow
 def test_the_ci_build_interrupted_three_times_equals_the_manifest(tmp_path):
     """config/ci.yaml built from an empty tree, killed (SIGKILL, SIGINT, SIGKILL) at three stages and
@@ -56,8 +68,7 @@ def test_the_ci_build_interrupted_three_times_equals_the_manifest(tmp_path):
         try:
             _wait_for(wf, pattern, proc)
         finally:
-            os.killpg(proc.pid, sig)
-            proc.wait(timeout=60)
+            _stop(proc, sig)
         for p in (wf / "results").rglob("*.h5"):
             with h5py.File(p, "r"):
                 pass

@@ -30,9 +30,17 @@ if _out:
         script = sys.argv[0] if sys.argv else ""
         if ".snakemake" not in script:
             return
-        mods = sorted(m for m in list(sys.modules) if m == "cylimpact" or m.startswith("cylimpact."))
+        names = list(sys.modules)
+        mods = sorted(m for m in names if m == "cylimpact" or m.startswith("cylimpact."))
         with open(os.path.join(_out, f"{os.getpid()}.txt"), "w") as fh:
             fh.write(os.path.basename(script) + "\\n" + "\\n".join(mods) + "\\n")
+        # the other libraries it imported (top-level packages and scipy's subpackages)
+        libs = sorted({m if m.startswith("scipy.") else m.split(".")[0] for m in names
+                       if not m.startswith(("cylimpact", "_")) and m.count(".") <= (1 if m.startswith("scipy.") else 0)})
+        sm = getattr(sys.modules.get("__main__"), "snakemake", None)
+        first = str(sm.output[0]) if sm is not None and len(sm.output) else "-"
+        with open(os.path.join(_out, f"{os.getpid()}.libs"), "w") as fh:
+            fh.write(os.path.basename(script) + "\\n" + first + "\\n" + "\\n".join(libs) + "\\n")
     atexit.register(_dump)
 '''
 
@@ -114,6 +122,17 @@ class Tree:
                 continue
             name = lines[0].rsplit(".", 2)[-2] + ".py"   # .snakemake/scripts/tmpXXXX.counts.py -> counts.py
             out.setdefault(name, set()).update(lines[1:])
+        return out
+
+    def traced_libraries(self) -> list:
+        """[(workflow script name, first output, set of the libraries the job imported: top-level
+        packages and scipy's subpackages)], one entry per job of the build."""
+        out = []
+        for f in sorted(self.trace.glob("*.libs")):
+            lines = f.read_text().split("\n")
+            if len(lines) < 2:
+                continue
+            out.append((lines[0].rsplit(".", 2)[-2] + ".py", lines[1], {m for m in lines[2:] if m}))
         return out
 
 

@@ -84,7 +84,7 @@ def test_a_script_starts_without_libraries_it_does_not_use(script):
 NOT_IN_JOB = {
     "simulate_chunk.py": {"matplotlib", "pandas", "scipy.spatial", "scipy.integrate", "scipy.ndimage", "jsonschema"},
     "counts.py": {"matplotlib", "numba", "scipy.signal", "scipy.spatial", "jsonschema"},
-    "chaos.py": {"matplotlib", "numba", "pandas", "jsonschema"},
+    "chaos.py": {"matplotlib", "numba", "jsonschema"},      # its merge builds the table with pandas (io.analysis)
     "index.py": {"matplotlib", "numba", "pandas", "scipy", "jsonschema"},
     "eigen_table.py": {"matplotlib", "numba", "pandas", "jsonschema"},
 }
@@ -103,7 +103,9 @@ def test_real_jobs_import_only_what_their_work_needs(tiny_tree):
     seen = {script for script, _, _ in jobs}
     assert set(NOT_IN_JOB) <= seen, sorted(seen)
     for script, output, libs in jobs:
-        banned = NOT_IN_JOB.get(script, {"jsonschema"}) | ({"matplotlib"} if script != "figure.py" else set())
+        # the report job validates the configuration it reports on (workflow/scripts/report.py)
+        default = set() if script == "report.py" else {"jsonschema"}
+        banned = NOT_IN_JOB.get(script, default) | ({"matplotlib"} if script != "figure.py" else set())
         if _wave_simulate(script, output):
             banned = banned - SCIPY_SIGNAL       # test_a_wave_job_designs_its_filter_without_scipy_signal
         assert not libs & banned, (script, output, sorted(libs & banned))

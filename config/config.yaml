@@ -34,8 +34,11 @@ analysis:
   # over t_first_ms .. the sweep's t_end_ms, each until the top of the ladder delta_min .. delta_max ((J/m)^(1/2)) or
   # t_cap_ms; levels read when visited by min_visits pairs (and above delta_q, the wave solver's quantisation scale);
   # convergence: the resolutions of `snakemake dynamics` (the convergence study, not in the default run; wave h = 0.1 mm,
-  # the issue's finest, is left out: ~9 x 200 s CPU, the study would exceed 40 min on 2 cores; docs/methods/dynamics.md §7)
-  dynamics: {t_first_ms: 300.0, pairs_per_start: 10, t_cap_ms: 10.0, delta_min: 1.0e-8, delta_max: 0.5, ratio: 2.0, starts: [1.0e-8, 1.0e-6, 1.0e-4, 1.0e-2], starts_delta_q: [3.0, 30.0, 300.0], n_batches: 5, min_visits: 10, n_sigma: 3.0, rtol: 0.25, min_decades: 1.0, regular_bound_per_s: 100.0, dq_window_ms: 10.0, dq_dirs: 2, dq_spacing_ms: 5.0, conv_sigmas: 2.0, seed: 0, convergence: {N: [25, 50, 100, 200, 400], wave: {h_um: [1000, 500, 250]}}}
+  # the issue's finest, is left out: ~9 x 200 s CPU, the study would exceed 40 min on 2 cores; docs/methods/dynamics.md §7);
+  # the study's modal chatter guard (N = 400's transient peaks at 472 events/ms, §9), the wave solver's sub-step switch as a
+  # variant, and its pairs' settings (each resolution of a clearance starts at starts_delta_q x the largest delta_q of them;
+  # the Benettin exponent over benettin_ms after the pairs)
+  dynamics: {t_first_ms: 300.0, pairs_per_start: 10, t_cap_ms: 10.0, delta_min: 1.0e-8, delta_max: 0.5, ratio: 2.0, starts: [1.0e-8, 1.0e-6, 1.0e-4, 1.0e-2], starts_delta_q: [3.0, 30.0, 300.0], n_batches: 5, min_visits: 10, n_sigma: 3.0, rtol: 0.25, min_decades: 1.0, regular_bound_per_s: 100.0, dq_window_ms: 10.0, dq_dirs: 2, dq_spacing_ms: 5.0, conv_sigmas: 2.0, seed: 0, convergence: {N: [25, 50, 100, 200, 400], max_events_per_ms: 1000, wave: {h_um: [1000, 500, 250]}, variants: [{wave: {switch: substep}}], settings: {starts_delta_q: [2.0, 4.0, 8.0, 16.0], benettin_ms: 100.0, benettin_renorm_ms: 0.2, benettin_d0: 1.0e-9}}}
   # D2 and D1 against m and the IAAFT surrogate test (docs/methods/dynamics.md §8)
   embedding_scan: {m_min: 2, m_max: 8, points: 20000, n_ref: 2000, min_pairs: 2000, with_d1: true, n_surrogates: 19, surrogate_points: 4096, alpha: 0.05, k: 10, n_test: 2000, seed: 0}
 figures:

@@ -227,3 +227,99 @@ def test_fsle_chunk_writes_the_documented_tables(tmp_path, solver, res):
         g = f["runs/0000"]
         assert set(g) == set(FSLE_ARRAYS) and all("unit" in g[k].attrs for k in g)
     assert pd.read_csv(tmp_path / "fsle.csv").n_pairs[0] == 5
+
+
+# ----------------------------------------------------------------------------- the convergence study's protocol
+
+def _nearest_level(x, s):
+    """The ladder level nearest x in log (worked out here, not by snapped_starts)."""
+    k = int(np.rint(np.log2(x / s["delta_min"])))
+    return s["delta_min"] * 2.0 ** k
+
+
+def test_a_clearance_s_resolutions_start_on_common_levels_above_the_largest_delta_q():
+    """Two step-quantised billiards, dt = 1e-3 and 4e-3 (delta_q ~ 0.1 dt, so the coarse one's is
+    ~4x larger): analyse_group starts both at starts_delta_q x the larger delta_q, so both have the
+    same start levels, all at or above both delta_q, each visited by pairs_per_start pairs: the four
+    start levels are admissible at both (agreeing_levels), where per-run starts share fewer."""
+    s = _settings(t_first_ms=1_000.0, t_cap_ms=20_000.0, pairs_per_start=10, starts_delta_q=[2.0, 4.0, 8.0, 16.0],
+                  min_visits=10, delta_min=1e-8, delta_max=0.5, dq_window_ms=10_000.0, dq_dirs=3, dq_spacing_ms=3_700.0)
+    from cylimpact.analysis.dynamics_stage import analyse_group
+
+    (ra, aa), (rb, ab) = analyse_group([QuantisedBilliardTwin(dt=4e-3), QuantisedBilliardTwin(dt=1e-3)], s, 10.0, 0.05,
+                                       quantised=True)
+    dq_max = max(ra["delta_q"], rb["delta_q"])
+    assert ra["delta_q"] > rb["delta_q"] and ra["dq_starts"] == rb["dq_starts"] == dq_max
+    want = sorted({_nearest_level(c * dq_max, s) for c in s["starts_delta_q"]})
+    assert sorted(set(aa["starts"])) == pytest.approx(want) and sorted(set(ab["starts"])) == pytest.approx(want)
+    assert min(want) >= dq_max
+    both, _ = agreeing_levels(result_from_arrays(aa, ra["delta_q"]), result_from_arrays(ab, rb["delta_q"]), s)
+    lv = common_ladder(s)[:-1]
+    assert set(np.round(np.log2(lv[both] / 1e-8)).astype(int)) >= set(np.round(np.log2(np.array(want) / 1e-8)).astype(int))
+
+
+def test_benettin_after_the_pairs_reads_the_exact_rate():
+    """An exact exponential separation d0 e^{2 t}: the Benettin exponent over benettin_ms after the last
+    pair is 2 (every interval's log growth is 2 tau), in the row's extra columns."""
+    s = _settings(t_first_ms=1.0, t_cap_ms=50_000.0, pairs_per_start=5, starts=[1e-6], delta_min=1e-6, delta_max=1e-2,
+                  min_visits=5, n_batches=5, benettin_ms=100.0, benettin_renorm_ms=1.0)
+    row, _ = analyse_pairs(ExponentialTwin(2.0), s, 2.0, 1e-4, quantised=False)
+    assert row["benettin_per_s"] == pytest.approx(2.0, rel=1e-9)
+    assert row["benettin_t1_s"] - row["benettin_t0_s"] == pytest.approx(0.1)
+    assert row["benettin_t0_s"] == pytest.approx(row["t_end_s"])
+
+
+@pytest.mark.parametrize("edge", [0, -1])
+def test_a_twin_stopped_by_the_chatter_guard_says_when_at_the_guard_s_edge(edge):
+    """Modal N = 50, Delta_e = 0.5 (tests/test_chatter_guard.py's case): k* = the smallest cap at which
+    every cap + 1 consecutive events of the uncapped run span >= 1 ms.  The stage's twin with cap = k*
+    completes; with k* - 1 it stops at the uncapped event t[j], the first with t[j] - t[j - cap] < 1 ms,
+    and the row names that time (the twin's clock runs on to the pair's start, so t_end_s does not)."""
+    from cylimpact.model.case import Case
+    from cylimpact.model.eigen_table import build_eigen_set
+    from cylimpact.model.material import Geometry, Material
+    from cylimpact.solvers.modal import ModalNumerics
+    from cylimpact.solvers.modal import solve as modal_solve
+    from cylimpact.solvers.modal.twin import from_case
+    from test_chatter_guard import first_chatter, tightest_spans
+
+    case = Case(Geometry(0.2, 0.4, 0.6), Material(), 0.5, 0.02)
+    eig = build_eigen_set(case.geometry, 50, case.material)
+    t = np.asarray(modal_solve(case, ModalNumerics(N=50, max_events_per_ms=10**6), eig).events["time"])
+    m = tightest_spans(t, 80)
+    k_star = int(np.flatnonzero(m >= 1e-3)[0])
+    cap = k_star + edge
+    s = _settings(t_first_ms=15.0, t_cap_ms=1.0, pairs_per_start=5, starts=[1e-8], n_batches=5)
+    twin = from_case(case, {"N": 50, "n": 100, "detection": "refined", "max_events_per_ms": cap}, eig,
+                     pair_span_s(s, 0.02)[2])
+    row, _ = analyse_pairs(twin, s, 0.02, 20e-6, quantised=False)
+    if edge == 0:
+        assert row["status"] == "complete" and "stopped" not in row["text"]
+    else:
+        j = first_chatter(t, cap)
+        assert row["status"] == "chatter" and twin.t_stop == pytest.approx(t[j], abs=1e-12)
+        assert f"the twin stopped (chatter at {t[j] * 1e3:.4g} ms)" in row["text"]
+
+
+def test_the_study_s_sweeps_variants_settings_and_groups():
+    """config/config.yaml: the study's modal sweep carries its own chatter guard, the wave solver runs
+    under both switches, the study's pair settings replace the stage's, and a wave study sweep's
+    jobs are its clearances (every resolution of one, coarse to fine, numbered as the simulate stage)."""
+    from cylimpact.config import load_config
+    from cylimpact.config.dynamics import clearance_groups, convergence_sweeps, grouped, study_analysis
+    from cylimpact.config.sweeps import sweep_chunks
+
+    cfg = load_config(str(ROOT / "config" / "config.yaml"))
+    conv = cfg["analysis"]["dynamics"]["convergence"]
+    sweeps = list(convergence_sweeps(cfg).values())
+    assert [(r["solver"], r.get("switch")) for r in sweeps] == [("modal", None), ("wave", None), ("wave", "substep")]
+    assert sweeps[0]["max_events_per_ms"] == conv["max_events_per_ms"] and not grouped(sweeps[0])
+    assert study_analysis(cfg)["starts_delta_q"] == conv["settings"]["starts_delta_q"]
+    assert study_analysis(cfg)["t_first_ms"] == cfg["analysis"]["dynamics"]["t_first_ms"]
+    wave = sweeps[1]
+    groups = clearance_groups(wave, 50)
+    index = {(round(r["delta_e"], 9), r["h_um"]): k for k, r in enumerate(r for c in sweep_chunks(wave, 50) for r in c["runs"])}
+    assert grouped(wave) and len(groups) == len(wave["delta_e"])
+    for g in groups:
+        assert [r["h_um"] for r in g["runs"]] == sorted(wave["h_um"], reverse=True)
+        assert all(index[(round(r["delta_e"], 9), r["h_um"])] == r["run"] and r["delta_e"] == g["delta_e"] for r in g["runs"])

@@ -3,10 +3,14 @@
 # one job per simulate chunk (fsle_chunk; `fsle` joins them), as the chaos stage; D2, D1 against m
 # and the IAAFT surrogate test of the stored series for need 'dimension_scan' (Fig 14).
 # `snakemake dynamics` (not in the default run) adds the convergence study: Fig 16's sweep at the
-# resolutions of analysis.dynamics.convergence, compared between the two finest (fsle_convergence);
-# Fig 16 and the report read it when it exists (or is being made) and say so.
+# resolutions of analysis.dynamics.convergence (and its variants), compared between the two finest
+# (fsle_convergence); a piecewise isometry's study sweep runs by clearance (fsle_group: every
+# resolution of a clearance in one job, their pairs on common levels); the study's jobs take
+# analysis.dynamics with convergence.settings; Fig 16 and the report read it when it exists (or is
+# being made) and say so.
 from cylimpact.config.cost import dimension_scan_cost, fsle_chunk_cost, fsle_merge_cost
-from cylimpact.config.dynamics import convergence_entry, convergence_files, convergence_sweeps
+from cylimpact.config.dynamics import (clearance_groups, convergence_entry, convergence_files, convergence_sweeps, grouped,
+                                       study_analysis)
 
 CONVERGENCE_SWEEPS = convergence_sweeps(config)
 for _sid, _res in CONVERGENCE_SWEEPS.items():
@@ -28,6 +32,27 @@ def _dyn_sweep(sid):
 
 def _dyn_chunks(sid):
     return sweep_chunks(_dyn_sweep(sid), RUNS_PER_JOB)
+
+
+def _dyn_grouped(sid):
+    """A study sweep of a piecewise isometry: its jobs are clearances (fsle_group), not chunks."""
+    return sid in CONVERGENCE_SWEEPS and grouped(CONVERGENCE_SWEEPS[sid])
+
+
+def _dyn_group(sid, group):
+    return next(g for g in clearance_groups(CONVERGENCE_SWEEPS[sid], RUNS_PER_JOB) if g["stem"] == group)
+
+
+def _dyn_analysis(sid):
+    """The stage's settings of a sweep's jobs: the study's (convergence.settings applied) for its sweeps."""
+    dyn = study_analysis(config) if sid in CONVERGENCE_SWEEPS else config["analysis"]["dynamics"]
+    return {"dynamics": dyn, "settling": config["analysis"]["settling"]}
+
+
+def _dyn_parts(sid):
+    if _dyn_grouped(sid):
+        return [layout.fsle_part_path(sid, g["stem"]) for g in clearance_groups(CONVERGENCE_SWEEPS[sid], RUNS_PER_JOB)]
+    return [layout.fsle_part_path(sid, c["stem"]) for c in _dyn_chunks(sid)]
 
 
 def _dyn_chunk(sid, stem):
@@ -69,7 +94,7 @@ rule fsle_chunk:
         spec=lambda wc: _dyn_sweep(wc.sweep).as_dict(),
         chunk=lambda wc: _dyn_chunk(wc.sweep, wc.stem),
         offset=lambda wc: _dyn_offset(wc.sweep, wc.stem),
-        analysis={k: config["analysis"][k] for k in ("dynamics", "settling")},
+        analysis=lambda wc: _dyn_analysis(wc.sweep),
     wildcard_constraints:
         sweep=r"[0-9a-f]{12}",
         stem=STEM_PATTERN,
@@ -80,15 +105,40 @@ rule fsle_chunk:
         "results/benchmarks/rules/fsle_chunk/{sweep}_{stem}.tsv"
     threads: 1
     resources:
-        mem_mb=lambda wc: fsle_chunk_cost(_dyn_sweep(wc.sweep), _dyn_chunk(wc.sweep, wc.stem), config["analysis"]["dynamics"]).mem_mb_int,
-        runtime=lambda wc: fsle_chunk_cost(_dyn_sweep(wc.sweep), _dyn_chunk(wc.sweep, wc.stem), config["analysis"]["dynamics"]).runtime_min,
+        mem_mb=lambda wc: fsle_chunk_cost(_dyn_sweep(wc.sweep), _dyn_chunk(wc.sweep, wc.stem), _dyn_analysis(wc.sweep)["dynamics"]).mem_mb_int,
+        runtime=lambda wc: fsle_chunk_cost(_dyn_sweep(wc.sweep), _dyn_chunk(wc.sweep, wc.stem), _dyn_analysis(wc.sweep)["dynamics"]).runtime_min,
     script:
         "../scripts/fsle_chunk.py"
 
 
+rule fsle_group:
+    input:
+        code=lambda wc: code_inputs("workflow/scripts/fsle_group.py", *spec_of(_dyn_sweep(wc.sweep)).code_modules("dynamics")),
+    output:
+        "results/analysis/{sweep}/fsle_parts/{group}.h5",
+    params:
+        spec=lambda wc: _dyn_sweep(wc.sweep).as_dict(),
+        group=lambda wc: _dyn_group(wc.sweep, wc.group),
+        analysis=lambda wc: _dyn_analysis(wc.sweep),
+    wildcard_constraints:
+        sweep=r"[0-9a-f]{12}",
+        group=r"g[0-9]+",
+    log:
+        log="results/logs/fsle_group/{sweep}_{group}.log",
+        timings="results/benchmarks/fsle_runs/{sweep}/{group}.csv",
+    benchmark:
+        "results/benchmarks/rules/fsle_group/{sweep}_{group}.tsv"
+    threads: 1
+    resources:
+        mem_mb=lambda wc: fsle_chunk_cost(_dyn_sweep(wc.sweep), _dyn_group(wc.sweep, wc.group), _dyn_analysis(wc.sweep)["dynamics"]).mem_mb_int,
+        runtime=lambda wc: fsle_chunk_cost(_dyn_sweep(wc.sweep), _dyn_group(wc.sweep, wc.group), _dyn_analysis(wc.sweep)["dynamics"]).runtime_min,
+    script:
+        "../scripts/fsle_group.py"
+
+
 rule fsle:
     input:
-        parts=lambda wc: [layout.fsle_part_path(wc.sweep, c["stem"]) for c in _dyn_chunks(wc.sweep)],
+        parts=lambda wc: _dyn_parts(wc.sweep),
         code=code_inputs("workflow/scripts/fsle.py"),
     output:
         table="results/analysis/{sweep}/fsle.csv",

@@ -59,7 +59,8 @@ from cylimpact.analysis.transient import settling_time
 DYNAMICS_DEFAULTS = {"t_first_ms": 300.0, "pairs_per_start": 10, "t_cap_ms": 10.0, "delta_min": 1e-8, "delta_max": 0.5,
                      "ratio": 2.0, "starts": [1e-8, 1e-6, 1e-4, 1e-2], "starts_delta_q": [3.0, 30.0, 300.0],
                      "n_batches": 5, "min_visits": 10, "n_sigma": 3.0, "rtol": 0.25, "min_decades": 1.0,
-                     "regular_bound_per_s": 100.0, "dq_window_ms": 10.0, "dq_dirs": 2, "dq_spacing_ms": 5.0, "conv_sigmas": 2.0, "seed": 0}
+                     "regular_bound_per_s": 100.0, "dq_window_ms": 10.0, "dq_dirs": 2, "dq_spacing_ms": 5.0, "conv_sigmas": 2.0, "seed": 0,
+                     "benettin_ms": 0.0, "benettin_renorm_ms": 0.2, "benettin_d0": 1e-9}
 
 #: fsle.csv: column -> unit (docs/schema.md lists the same).
 FSLE_COLUMNS = {
@@ -140,7 +141,8 @@ def pair_span_s(settings: dict, t_end_s: float, n_pairs: int | None = None) -> t
     spacing = (t_end_s - t_first) / n
     dq = (int(settings["dq_dirs"]) - 1) * float(settings["dq_spacing_ms"]) * 1e-3 + float(settings["dq_window_ms"]) * 1e-3
     t_cap = float(settings["t_cap_ms"]) * 1e-3
-    return t_first, spacing, t_first + dq + n * max(spacing, t_cap) + t_cap
+    extra = float(settings.get("benettin_ms", 0.0)) * 1e-3
+    return t_first, spacing, t_first + dq + n * max(spacing, t_cap) + t_cap + extra
 
 
 def _dq(twin, settings, levels, quantised):
@@ -152,6 +154,50 @@ def _dq(twin, settings, levels, quantised):
     return float(q.delta_q), q.per_direction
 
 
+def start_twin(twin, settings: dict, t_end_s: float, quantised: bool) -> tuple[float, np.ndarray]:
+    """Steps 1-2 of the protocol: the reference alone to t_first, then delta_q there for a piecewise
+    isometry.  Returns (delta_q, per-direction values) ((J/m)^(1/2); NaN, () otherwise)."""
+    s = {**DYNAMICS_DEFAULTS, **settings}
+    levels = common_ladder(s)
+    getattr(twin, "advance_reference", twin.advance)(pair_span_s(s, t_end_s)[0])
+    return _dq(twin, s, levels, quantised)
+
+
+def pair_starts(settings: dict, quantised: bool, dq_starts: float) -> np.ndarray:
+    """The initial separations ((J/m)^(1/2), ladder levels): ``starts``, or for a piecewise isometry
+    ``starts_delta_q`` x dq_starts (delta_q = inf: none below the top); the top level alone if none."""
+    s = {**DYNAMICS_DEFAULTS, **settings}
+    levels = common_ladder(s)
+    if quantised:
+        starts = (snapped_starts(np.asarray(s["starts_delta_q"], float) * dq_starts, levels)
+                  if np.isfinite(dq_starts) else levels[:0])
+    else:
+        starts = snapped_starts(s["starts"], levels)
+    return starts if starts.size else levels[-2:-1]
+
+
+def run_pairs(twin, settings: dict, t_end_s: float, step_s: float, quantised: bool, dq: float, per_dir,
+              settling: dict | None = None, dq_starts: float | None = None) -> tuple[dict, dict]:
+    """Steps 3-5 of the protocol on a twin after `start_twin`: the pairs, the verdict, settling, and
+    (``benettin_ms`` > 0) the Benettin exponent after the last pair.  dq_starts: the delta_q the
+    initial separations are multiples of (default: this run's dq; the convergence study passes the
+    largest of a clearance's resolutions).  Returns the row and arrays as `analyse_pairs`."""
+    s = {**DYNAMICS_DEFAULTS, **settings}
+    levels = common_ladder(s)
+    starts = pair_starts(s, quantised, dq if dq_starts is None else dq_starts)
+    n_pairs = max(int(s["pairs_per_start"]) * starts.size, int(s["n_batches"]))
+    spacing = pair_span_s(s, t_end_s, n_pairs)[1]
+    t_now = float(getattr(twin, "t", getattr(twin, "time", 0.0)))
+    res = finite_size_lyapunov(twin, levels, n_pairs, float(step_s), float(s["t_cap_ms"]) * 1e-3,
+                               starts=starts, t_first=t_now, spacing=spacing, n_batches=int(s["n_batches"]),
+                               delta_q=dq, seed=int(s["seed"]))
+    v = stop_text(stage_verdict(res, s), twin)
+    row = _row(res, v, twin, s, dq, per_dir, step_s, settling)
+    if float(s["benettin_ms"]) > 0:
+        row.update(benettin(twin, s, float(res.t_end.max()) if res.t_end.size else t_now))
+    return row, result_arrays(res, per_dir)
+
+
 def analyse_pairs(twin, settings: dict, t_end_s: float, step_s: float, quantised: bool,
                   settling: dict | None = None) -> tuple[dict, dict]:
     """One run's fsle row (FSLE_COLUMNS without run and identity) and arrays (module docstring).
@@ -159,25 +205,73 @@ def analyse_pairs(twin, settings: dict, t_end_s: float, step_s: float, quantised
     twin: fresh twin at t = 0 recording its reference's events (``events()``, ``status``);
     t_end_s: end of the window of starts (the sweep's t_end_ms, s); step_s: the solver's
     `fsle_step_s`; quantised: its `piecewise_isometry`; settling: config analysis.settling."""
+    dq, per_dir = start_twin(twin, settings, t_end_s, quantised)
+    return run_pairs(twin, settings, t_end_s, step_s, quantised, dq, per_dir, settling)
+
+
+def largest_finite(values) -> float:
+    """The largest finite value (inf if any is inf: nothing moved below the top; NaN if none)."""
+    v = np.asarray(values, float)
+    if np.any(np.isposinf(v)):
+        return np.inf
+    v = v[np.isfinite(v)]
+    return float(v.max()) if v.size else np.nan
+
+
+def analyse_group(twins: list, settings: dict, t_end_s: float, step_s: float, quantised: bool,
+                  settling: dict | None = None) -> list:
+    """The runs of one clearance at several resolutions (the convergence study), started on common
+    levels: every twin's delta_q first, then each twin's pairs at ``starts_delta_q`` x the largest
+    of them (`largest_finite`), so that the resolutions' lambda(delta) share their levels (their own
+    delta_q still bounds the levels each reads).  Returns [(row, arrays)] in the twins' order."""
+    started = [start_twin(tw, settings, t_end_s, quantised) for tw in twins]
+    dq_starts = largest_finite([dq for dq, _ in started]) if quantised else np.nan
+    out = []
+    for tw, (dq, per_dir) in zip(twins, started):
+        row, arr = run_pairs(tw, settings, t_end_s, step_s, quantised, dq, per_dir, settling, dq_starts=dq_starts)
+        out.append(({**row, "dq_starts": dq_starts}, arr))
+    return out
+
+
+def stop_text(v: dict, twin) -> dict:
+    """The verdict with the twin's stop named when its reference stopped (status not complete:
+    the chatter guard), with the time it stopped at (the twin's clock runs on to the pair's
+    start, so t_end_s does not say it)."""
+    status = str(getattr(twin, "status", "complete"))
+    if status == "complete":
+        return v
+    t_stop = getattr(twin, "t_stop", None)
+    at = f" at {float(t_stop) * 1e3:.4g} ms" if t_stop is not None else ""
+    return {**v, "text": f"the twin stopped ({status}{at}); {v['text']}"}
+
+
+#: Extra fsle.csv columns of the convergence study's runs (benettin_ms > 0; docs/schema.md).
+BENETTIN_COLUMNS = {
+    "benettin_per_s": "1/s, Benettin (tangent) exponent of the twin after the last pair (chaos.largest_lyapunov)",
+    "benettin_err_per_s": "1/s, its batch error", "benettin_t0_s": "s, start of its window",
+    "benettin_t1_s": "s, end of its window",
+}
+#: Extra column of a clearance's runs started on common levels (analyse_group).
+GROUP_COLUMNS = {"dq_starts": "(J/m)^(1/2), the delta_q the starts are multiples of (the largest of the clearance's resolutions)"}
+
+
+def benettin(twin, settings: dict, t0: float) -> dict:
+    """The Benettin exponent of the twin over [t0, t0 + benettin_ms] (renormalised every
+    benettin_renorm_ms at d = benettin_d0, the first 10 intervals discarded, 10 batches); NaN when
+    the twin has stopped."""
+    from cylimpact.analysis.chaos import largest_lyapunov
+
     s = {**DYNAMICS_DEFAULTS, **settings}
-    levels = common_ladder(s)
-    t_first = pair_span_s(s, t_end_s)[0]
-    getattr(twin, "advance_reference", twin.advance)(t_first)
-    dq, per_dir = _dq(twin, s, levels, quantised)
-    if quantised:                                # delta_q = inf: nothing moves below the top
-        starts = snapped_starts(np.asarray(s["starts_delta_q"], float) * dq, levels) if np.isfinite(dq) else levels[:0]
-    else:
-        starts = snapped_starts(s["starts"], levels)
-    if starts.size == 0:                         # delta_q at the top (or beyond): the top level alone
-        starts = levels[-2:-1]
-    n_pairs = max(int(s["pairs_per_start"]) * starts.size, int(s["n_batches"]))
-    spacing = pair_span_s(s, t_end_s, n_pairs)[1]
-    t_now = float(getattr(twin, "t", getattr(twin, "time", t_first)))
-    res = finite_size_lyapunov(twin, levels, n_pairs, float(step_s), float(s["t_cap_ms"]) * 1e-3,
-                               starts=starts, t_first=t_now, spacing=spacing, n_batches=int(s["n_batches"]),
-                               delta_q=dq, seed=int(s["seed"]))
-    v = stage_verdict(res, s)
-    return _row(res, v, twin, s, dq, per_dir, step_s, settling), result_arrays(res, per_dir)
+    T, tau = float(s["benettin_ms"]) * 1e-3, float(s["benettin_renorm_ms"]) * 1e-3
+    out = {"benettin_per_s": np.nan, "benettin_err_per_s": np.nan, "benettin_t0_s": t0, "benettin_t1_s": t0 + T}
+    if str(getattr(twin, "status", "complete")) != "complete":
+        return out
+    getattr(twin, "advance_reference", twin.advance)(t0)
+    r = largest_lyapunov(twin, T, tau, d0=float(s["benettin_d0"]), t_start=t0, n_discard=10, n_batches=10,
+                         seed=int(s["seed"]))
+    if str(getattr(twin, "status", "complete")) == "complete":
+        out.update(benettin_per_s=float(r.lam), benettin_err_per_s=float(r.err))
+    return out
 
 
 def jump_levels(res: FSLEResult, settings: dict) -> np.ndarray:

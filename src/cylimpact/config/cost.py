@@ -422,10 +422,11 @@ def fsle_run_cost(resolved, run: dict, settings: dict) -> RunCost:
     n, t_cap = int(settings["pairs_per_start"]) * len(starts), float(settings["t_cap_ms"])
     spacing = max(float(resolved["t_end_ms"]) - t_first, 0.0) / n
     dq_ms = (int(settings["dq_dirs"]) - 1) * float(settings["dq_spacing_ms"]) + float(settings["dq_window_ms"])
-    t_ref = t_first + dq_ms + n * max(spacing, t_cap) + t_cap
+    benettin_ms = float(settings.get("benettin_ms", 0.0))             # the study's tangent exponent after the pairs
+    t_ref = t_first + dq_ms + n * max(spacing, t_cap) + t_cap + benettin_ms
     ref = run_cost({**resolved, "t_end_ms": t_ref, "series": None}, run)
     per_ms = ref.seconds / t_ref
-    copies_ms = n * t_cap
+    copies_ms = n * t_cap + benettin_ms
     reads = copies_ms * 1e-3 / spec.fsle_step_s
     if spec.piecewise_isometry:
         evals = int(settings["dq_dirs"]) * DQ_EVALUATIONS

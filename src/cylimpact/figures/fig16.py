@@ -10,7 +10,10 @@ delta_q); hollow: not read.  Triangles along the top: levels the pairs left only
 inf).  Dashed verticals: delta_q of each resolution (piecewise isometries: the wave solver; below it a
 pair's distance cannot change).  Shaded: the range where the two finest resolutions agree (the
 converged range).  Each panel's title: the converged answer (chaotic at scales >= delta* with lambda,
-regular, or not converged with the resolutions tried), else the default run's verdict.
+regular, or not converged with the resolutions tried), else the default run's verdict.  When the study
+ran the wave solver's sub-step switch (a variant): its curves dotted with squares (warm colours), its
+converged class and whether its Benettin exponent converged in h in the title; each study curve's label
+carries its run's Benettin exponent (1/s) when the study measured it.
 
 Options (``figures.fig16.options``): none.
 """
@@ -48,37 +51,52 @@ def _study(ctx):
         return None, []
     conv = pd.read_csv(found[CONVERGENCE_FILES[0]])
     conv = conv[conv["solver"].astype(str) == ctx.solver]
+    if "variant" not in conv:
+        conv = conv.assign(variant="")
+    conv = conv.assign(variant=conv["variant"].fillna("").astype(str))
     curves = read_fsle_curves(found[CONVERGENCE_FILES[1]])
     runs = [(pd.Series(c["attrs"]), c) for c in curves.values() if str(c["attrs"]["solver"]) == ctx.solver]
     return conv, runs
 
 
-def _draw_curve(ax, row, arr, settings, colour, label):
+def _is_substep(row) -> bool:
+    return str(row.get("detection", "")) == "substep"
+
+
+def _draw_curve(ax, row, arr, settings, colour, label, substep=False):
     res = result_from_arrays(arr, float(row["delta_q"]))
     x = res.levels[:-1] * np.sqrt(res.ratio)                 # the level's geometric middle
     ok, jumps = admissible(res, settings), jump_levels(res, settings)
     lam, err = np.where(np.isfinite(res.lam), res.lam, np.nan), np.where(np.isfinite(res.err), res.err, np.nan)
-    ax.plot(x, np.where(ok, lam, np.nan), "-", lw=0.9, color=colour)      # joined only across consecutive levels read
-    ax.errorbar(x[ok], lam[ok], yerr=err[ok], fmt="o", ms=3.2, capsize=2, color=colour, label=label)
+    ax.plot(x, np.where(ok, lam, np.nan), ":" if substep else "-", lw=0.9, color=colour)   # joined across consecutive levels read
+    ax.errorbar(x[ok], lam[ok], yerr=err[ok], fmt="s" if substep else "o", ms=3.2, capsize=2, color=colour, label=label)
     vis = (res.visits > 0) & ~ok & np.isfinite(lam)
     ax.plot(x[vis], lam[vis], "o", ms=3.2, mfc="none", color=colour, alpha=0.6)
     if jumps.any():
         ax.plot(x[jumps], np.full(jumps.sum(), 0.97), "^", ms=5, color=colour, transform=ax.get_xaxis_transform(),
                 clip_on=False)
     dq = float(row["delta_q"])
-    if np.isfinite(dq):
+    if np.isfinite(dq) and not substep:
         ax.axvline(dq, color=colour, ls="--", lw=0.8)
 
 
-def _panel(ax, de, own, study_runs, conv_row, settings):
+def _benettin_label(r) -> str:
+    lam, err = float(r.get("benettin_per_s", np.nan)), float(r.get("benettin_err_per_s", np.nan))
+    return f", Benettin {lam:.3g} ± {err:.2g}" if np.isfinite(lam) else ""
+
+
+def _panel(ax, de, own, study_runs, conv_row, settings, sub_row=None):
     items = [(r, a) for r, a in study_runs if abs(float(r["delta_e"]) - de) < 1e-9]
     items = sorted(items, key=lambda ra: coarse_to_fine(ra[0]))
-    cmap = plt.get_cmap("viridis")
+    cmap, cmap_sub = plt.get_cmap("viridis"), plt.get_cmap("autumn")
     mine = {short_label(r._asdict()) for r, _ in own}
-    for j, (r, a) in enumerate(items):                       # the study (it repeats the default run's resolution)
-        lab = short_label(r)
-        _draw_curve(ax, r, a, settings, cmap(0.85 * (1 - j / max(len(items) - 1, 1))),
-                    lab + (" (= default run)" if lab in mine else ""))
+    for sub in (False, True):                                # the study (it repeats the default run's resolution)
+        these = [(r, a) for r, a in items if _is_substep(r) == sub]
+        for j, (r, a) in enumerate(these):
+            lab = short_label(r)
+            shade = 0.85 * (1 - j / max(len(these) - 1, 1))
+            label = lab + (" sub-step" if sub else " (= default run)" if lab in mine else "") + _benettin_label(r)
+            _draw_curve(ax, r, a, settings, (cmap_sub(0.75 * shade) if sub else cmap(shade)), label, substep=sub)
     if not items:
         for r, a in own:
             _draw_curve(ax, pd.Series(r._asdict()), a, settings, "tab:orange", f"{short_label(r._asdict())} (default run)")
@@ -94,6 +112,10 @@ def _panel(ax, de, own, study_runs, conv_row, settings):
     if conv_row is not None:
         head = f"Δe = {de:g}: {conv_row['class']}"
         body = str(conv_row["text"])
+        if sub_row is not None:
+            ben = str(sub_row.get("benettin", "") or "")
+            body += (f" | sub-step switch: {sub_row['class']}" + (f"; Benettin {'converged' if bool(sub_row['benettin_agree']) else 'not converged'} in h"
+                                                                  if ben and ben != "nan" else ""))
         colour = CLASS_COLOURS.get(str(conv_row["class"]), "k")
     else:
         verdicts = "; ".join(f"{r.verdict}" for r, _ in own)
@@ -103,6 +125,7 @@ def _panel(ax, de, own, study_runs, conv_row, settings):
 
 
 KEY = [Line2D([], [], ls="-", marker="o", ms=3.2, color="0.3", label="λ(δ) ± batch error, level read (≥ min_visits pairs, ≥ δ_q)"),
+       Line2D([], [], ls=":", marker="s", ms=3.2, color="tab:orange", label="sub-step switch (study variant)"),
        Line2D([], [], ls="", marker="o", ms=3.2, mfc="none", color="0.3", label="visited, not read"),
        Line2D([], [], ls="", marker="^", ms=5, color="0.3", label="left only by jumps (λ = ∞), at the top"),
        Line2D([], [], ls="--", color="0.3", label="δ_q (quantisation scale)"),
@@ -138,11 +161,14 @@ def draw(ctx):
     nrow = int(np.ceil(n / ncol))
     fig, axes = plt.subplots(nrow, ncol, figsize=(5.0 * ncol, 3.9 * nrow), squeeze=False, layout="constrained")
     for k, de in enumerate(des):
-        cr = None
+        cr, sr = None, None
         if conv is not None:
             m = conv[np.abs(conv["delta_e"].to_numpy(float) - de) < 1e-9]
-            cr = m.iloc[0] if len(m) else None
-        _panel(axes.flat[k], de, [(r, a) for r, a in own if abs(float(r.delta_e) - de) < 1e-9], study_runs, cr, settings)
+            main, sub = m[m["variant"] == ""], m[m["variant"] == "substep"]
+            cr = main.iloc[0] if len(main) else None
+            sr = sub.iloc[0] if len(sub) else None
+        _panel(axes.flat[k], de, [(r, a) for r, a in own if abs(float(r.delta_e) - de) < 1e-9], study_runs, cr, settings,
+               sr)
     for ax in list(axes.flat)[n:]:
         ax.set_visible(False)
     _common_axes(list(axes.flat)[:n], own + study_runs, settings)

@@ -154,22 +154,28 @@ def read_chaos_file(path) -> tuple[list, dict, list]:
     return rows, curves, columns
 
 
-def merge_chaos_files(parts, table_path, curves_path) -> "pd.DataFrame":
-    """chaos.csv and chaos_curves.h5 of a sweep from its chunk files (in run order)."""
+def merge_part_files(parts, read, write, table_path, arrays_path) -> "pd.DataFrame":
+    """A sweep's table (CSV, run order) and per-run file from its chunk files: read(path) -> (rows,
+    {run: arrays}, columns) and write(path, rows, arrays, columns) are the file format's own (the chaos
+    stage's, the dynamics stage's).  Returns the table."""
     import pandas as pd
 
     from cylimpact.io.atomic import write_csv
 
-    rows, curves, columns = [], {}, None
+    rows, arrays, columns = [], {}, None
     for p in parts:
-        r, c, columns = read_chaos_file(p)
+        r, a, columns = read(p)
         rows += r
-        curves.update(c)
+        arrays.update(a)
     table = pd.DataFrame(rows, columns=columns).sort_values("run", kind="stable").reset_index(drop=True)
     write_csv(table, table_path)
-    ordered = [curves[int(k)] for k in table["run"]]
-    write_chaos_file(curves_path, table.to_dict("records"), ordered, columns)
+    write(arrays_path, table.to_dict("records"), [arrays[int(k)] for k in table["run"]], columns)
     return table
+
+
+def merge_chaos_files(parts, table_path, curves_path) -> "pd.DataFrame":
+    """chaos.csv and chaos_curves.h5 of a sweep from its chunk files (in run order)."""
+    return merge_part_files(parts, read_chaos_file, write_chaos_file, table_path, curves_path)
 
 
 def read_chaos_curves(path) -> dict:

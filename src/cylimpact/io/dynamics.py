@@ -13,20 +13,9 @@ import h5py
 import numpy as np
 
 from cylimpact import __version__
+from cylimpact.io.analysis import _attr, merge_part_files
 from cylimpact.io.atomic import atomic_h5
 from cylimpact.io.hdf5 import dataset
-
-
-def _attr(v):
-    if v is None:
-        return "none"
-    if isinstance(v, (np.bool_, bool)):
-        return bool(v)
-    if isinstance(v, (np.integer, int)):
-        return int(v)
-    if isinstance(v, (np.floating, float)):
-        return float(v)
-    return str(v)
 
 
 def write_run_arrays(path, rows: list, arrays: list, columns: list, units: dict) -> None:
@@ -56,19 +45,10 @@ def read_run_arrays(path) -> tuple[list, dict, list]:
 
 def merge_run_arrays(parts, table_path, arrays_path, units: dict):
     """The sweep's table (CSV) and array file from its chunk files, in run order; returns the table."""
-    import pandas as pd
+    def write(path, rows, arrays, columns):
+        write_run_arrays(path, rows, arrays, columns, units)
 
-    from cylimpact.io.atomic import write_csv
-
-    rows, arrays, columns = [], {}, None
-    for p in parts:
-        r, a, columns = read_run_arrays(p)
-        rows += r
-        arrays.update(a)
-    table = pd.DataFrame(rows, columns=columns).sort_values("run", kind="stable").reset_index(drop=True)
-    write_csv(table, table_path)
-    write_run_arrays(arrays_path, table.to_dict("records"), [arrays[int(k)] for k in table["run"]], columns, units)
-    return table
+    return merge_part_files(parts, read_run_arrays, write, table_path, arrays_path)
 
 
 def read_fsle_curves(path) -> dict:

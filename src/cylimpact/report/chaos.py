@@ -94,16 +94,18 @@ def chaos_claims(table: pd.DataFrame | None, solver: str, source: str = SOURCE) 
 CONVERGED_SOURCE = "convergence study (snakemake dynamics: convergence.csv)"
 
 
-def converged_claims(ans: dict, solver: str, chaos: pd.DataFrame | None = None) -> list:
+def converged_claims(ans: dict, solver: str, chaos: pd.DataFrame | None = None, substep: dict | None = None) -> list:
     """X1-X6 from the converged lambda(delta) answers of one solver ({delta_e: answer},
     report.dynamics.answers): per regime of the paper, its clearances of the convergence study;
     'not converged' when any of them is (the note names the resolutions tried), else 'agrees' when
     every one reads the paper's class, 'disagrees' otherwise; no clearance of the study in the range:
     'not computed'.  X6: the answers along De (qualitative).  Each row carries its answers (the
     `converged` column) so that report.compare labels it clearance by clearance; the Benettin exponent
-    of the chaos stage (Fig 15's chaos.csv) stands beside each answer in the note, with its limits."""
+    of the chaos stage (Fig 15's chaos.csv) stands beside each answer in the note, with its limits, and
+    (substep: report.dynamics.substep_answers, the wave solver) the sub-step switch's lambda(delta)
+    answer and Benettin exponent against h: a third number where that exponent converged in h."""
     from cylimpact.analysis.chaos_stage import PAPER_REGIMES
-    from cylimpact.report.dynamics import BENETTIN_LIMITS, answers_json, benettin_text
+    from cylimpact.report.dynamics import BENETTIN_LIMITS, answers_json, benettin_text, substep_text
 
     src = f"{CONVERGED_SOURCE}, {solver}"
     rows = []
@@ -117,7 +119,8 @@ def converged_claims(ans: dict, solver: str, chaos: pd.DataFrame | None = None) 
         hit = sum(k == c.paper for k in classes)
         verdict = "not converged" if stuck else "agrees" if hit == len(des) else "disagrees"
         value = (f"not converged at {len(stuck)} of {len(des)}" if stuck else f"{c.paper} {hit} of {len(des)}")
-        note = "; ".join(f"De = {de:g}: {ans[de]['text']} [Benettin {benettin_text(chaos, de)} 1/s]" for de in des)
+        note = "; ".join(f"De = {de:g}: {ans[de]['text']} [Benettin {benettin_text(chaos, de)} 1/s]"
+                         f"{substep_text(substep or {}, de)}" for de in des)
         row = c.row(value, src, note + f"; {BENETTIN_LIMITS}", verdict=verdict)
         rows.append({**row, "converged": answers_json({de: ans[de] for de in des})})
     read = "; ".join(f"{de:g} {ans[de]['class']}" for de in sorted(ans))
@@ -131,12 +134,13 @@ def converged_claims(ans: dict, solver: str, chaos: pd.DataFrame | None = None) 
 def evaluate(cfg: dict, src) -> list:
     """X1-X6 under the method of `src` (report.sources.MethodSources): from the converged lambda(delta)
     answers when the convergence study exists, else from the chaos stage's verdicts of Fig 15."""
-    from cylimpact.report.dynamics import answers, convergence_table
+    from cylimpact.report.dynamics import answers, convergence_table, substep_answers
 
     chaos = src.first("fig15", "chaos")
-    ans = answers(convergence_table(cfg), src.solver)
+    conv = convergence_table(cfg)
+    ans = answers(conv, src.solver)
     if ans:
-        return converged_claims(ans, src.solver, chaos)
+        return converged_claims(ans, src.solver, chaos, substep_answers(conv) if src.solver == "wave" else None)
     rows = chaos_claims(chaos, src.solver)
     return [{**r, "note": (r["note"] + "; " if r["note"] else "") + "converged lambda(delta): the convergence study "
              "was not run (snakemake dynamics)"} if r["id"] == "X6" else r for r in rows]

@@ -35,7 +35,10 @@ def answers(conv: pd.DataFrame | None, solver: str) -> dict:
     if conv is None:
         return {}
     out = {}
-    for r in conv[conv["solver"].astype(str) == solver].to_dict("records"):
+    mine = conv["solver"].astype(str) == solver
+    if "variant" in conv:                       # the solver's default variant (the sub-step switch: substep_answers)
+        mine &= conv["variant"].fillna("").astype(str) == ""
+    for r in conv[mine].to_dict("records"):
         out[round(float(r["delta_e"]), 9)] = {"class": str(r["class"]), "lo": float(r["scale_lo"]),
                                               "hi": float(r["scale_hi"]), "lam": float(r["lambda_per_s"]),
                                               "err": float(r["lambda_err_per_s"]), "text": str(r["text"]),
@@ -83,3 +86,26 @@ def regime_of(de: float) -> str:
         if lo - 1e-9 <= de <= hi + 1e-9:
             return name
     return ""
+
+
+def substep_answers(conv: pd.DataFrame | None) -> dict:
+    """{delta_e: {class, text, resolutions, benettin, benettin_agree}} of the wave solver's sub-step
+    switch in convergence.csv (its variant 'substep'), or {} when the study did not run it."""
+    if conv is None or "variant" not in conv:
+        return {}
+    sub = conv[conv["variant"].fillna("").astype(str) == "substep"]
+    return {round(float(r["delta_e"]), 9): {"class": str(r["class"]), "text": str(r["text"]),
+                                            "resolutions": str(r["resolutions"]), "benettin": str(r["benettin"] or ""),
+                                            "benettin_agree": bool(r["benettin_agree"])}
+            for r in sub.fillna({"benettin": ""}).to_dict("records")}
+
+
+def substep_text(sub: dict, de: float) -> str:
+    """The sub-step switch's evidence at one clearance, for a claim's note ('' without it): its
+    lambda(delta) answer and its Benettin exponent against h, and whether the latter converged."""
+    a = sub.get(round(float(de), 9))
+    if a is None:
+        return ""
+    ben = (f"; Benettin against h {a['benettin']} 1/s ({'the two finest agree: a third number' if a['benettin_agree'] else 'not converged in h: no third number'})"
+           if a["benettin"] else "")
+    return f" [sub-step switch: {a['text']}{ben}]"

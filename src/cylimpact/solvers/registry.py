@@ -57,10 +57,21 @@ def _has(x, key) -> bool:
 STEM_PATTERN = "(" + "|".join(s.stem_pattern for s in SOLVERS.values()) + r")_c[0-9]+"
 
 
+def params_identity(params) -> dict:
+    """The identity columns (IDENTITY_KEYS) of a run's params, a table row or a run's attributes:
+    delta_e (m^3/N), the solver, and its resolution columns (the others NaN, detection '')."""
+    return spec_of(params).identity(params)
+
+
 def run_identity(run) -> dict:
-    """The parameters that identify a `Run` in every analysis table (IDENTITY_KEYS): delta_e
-    (m^3/N), the solver, and its resolution columns (the others NaN, detection '')."""
-    return spec_of(run.params).identity(run.params)
+    """The parameters that identify a `Run` in every analysis table (`params_identity` of its params)."""
+    return params_identity(run.params)
+
+
+def run_row(index: int, params, fields: dict) -> dict:
+    """One row of a per-run analysis table: {'run': index in the sweep, identity columns of params
+    (`params_identity`), fields} (a field of the same name as an identity column wins)."""
+    return {"run": int(index), **params_identity(params), **fields}
 
 
 def spec_of_stem(stem: str):

@@ -323,3 +323,16 @@ def test_the_study_s_sweeps_variants_settings_and_groups():
     for g in groups:
         assert [r["h_um"] for r in g["runs"]] == sorted(wave["h_um"], reverse=True)
         assert all(index[(round(r["delta_e"], 9), r["h_um"])] == r["run"] and r["delta_e"] == g["delta_e"] for r in g["runs"])
+
+
+def test_convergence_and_study_columns_are_documented():
+    from cylimpact.analysis.dynamics_stage import BENETTIN_COLUMNS, GROUP_COLUMNS
+    from cylimpact.pipeline.dynamics_tables import CONVERGENCE_COLUMNS
+
+    doc = (ROOT / "docs" / "schema.md").read_text()
+    conv = doc.split("### `convergence.csv`")[1].split("\n### ")[0]
+    for col in CONVERGENCE_COLUMNS:
+        assert f"`{col}`" in conv, col
+    fsle = doc.split("### `fsle.csv`")[1].split("\n### ")[0]
+    for col in (*BENETTIN_COLUMNS, *GROUP_COLUMNS):
+        assert f"`{col}`" in fsle, col

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import re
 
+import numpy as np
 import pandas as pd
 import pytest
 import yaml
@@ -21,7 +22,8 @@ from cylimpact.solvers.registry import get
 
 pytestmark = pytest.mark.slow
 
-SCRIPTS = {"fsle_chunk": "fsle_chunk.py", "fsle": "fsle.py", "fsle_convergence": "fsle_convergence.py"}
+SCRIPTS = {"fsle_chunk": "fsle_chunk.py", "fsle_group": "fsle_group.py", "fsle": "fsle.py",
+           "fsle_convergence": "fsle_convergence.py"}
 
 
 def _config():
@@ -30,7 +32,11 @@ def _config():
                                             "wave": {"h_um": 4000}}]}}
     cfg["analysis"]["dynamics"].update({"t_first_ms": 10.0, "pairs_per_start": 5, "t_cap_ms": 0.5,
                                         "starts": [1e-8], "starts_delta_q": [3.0], "dq_window_ms": 0.3,
-                                        "dq_dirs": 1, "convergence": {"N": [5, 10], "wave": {"h_um": [4000, 2000]}}})
+                                        "dq_dirs": 1, "convergence": {"N": [5, 10], "max_events_per_ms": 1000,
+                                                                      "wave": {"h_um": [4000, 2000]},
+                                                                      "variants": [{"wave": {"switch": "substep"}}],
+                                                                      "settings": {"starts_delta_q": [2.0, 4.0],
+                                                                                   "benettin_ms": 8.0}}})
     return cfg
 
 
@@ -78,15 +84,23 @@ def study(tree):
 
 
 def test_snakemake_dynamics_runs_the_study_then_the_report_reads_it(study):
-    # two convergence sweeps (modal N = 5, 10; wave h = 4, 2 mm), one chunk per resolution, the
-    # eigen-tables of N = 5 (the default run's N = 10 exist); the two Fig 16 files redrawn with the study
-    assert study["plan"] == {"eigen_table": 1, "fsle_chunk": 4, "fsle": 2, "fsle_convergence": 1, "figure": 2,
-                             "dynamics": 1}, study["plan"]
+    # three convergence sweeps (modal N = 5, 10 by chunks, one per resolution; wave h = 4, 2 mm under
+    # the step and the sub-step switch, one job per clearance), the eigen-tables of N = 5 (the default
+    # run's N = 10 exist); the two Fig 16 files redrawn with the study
+    assert study["plan"] == {"eigen_table": 1, "fsle_chunk": 2, "fsle_group": 4, "fsle": 3, "fsle_convergence": 1,
+                             "figure": 2, "dynamics": 1}, study["plan"]
     (conv,) = study["tables"]
-    table = pd.read_csv(conv)
-    assert sorted(zip(table.solver, table.delta_e)) == [("modal", 0.5), ("modal", 1.9), ("wave", 0.5), ("wave", 1.9)]
+    table = pd.read_csv(conv).fillna({"variant": ""})
+    assert sorted(zip(table.solver, table.variant, table.delta_e)) == [
+        ("modal", "", 0.5), ("modal", "", 1.9), ("wave", "", 0.5), ("wave", "", 1.9), ("wave", "substep", 0.5),
+        ("wave", "substep", 1.9)]
     assert set(table["class"]) <= set(CONVERGED)
-    assert set(table.resolutions) == {"N = 5, N = 10", "h = 4 mm, h = 2 mm"}
+    assert set(table.resolutions) == {"N = 5, N = 10", "h = 4 mm, h = 2 mm",
+                                      "h = 4 mm (sub-step switch), h = 2 mm (sub-step switch)"}
+    # the wave rows started every resolution on the levels of the larger delta_q, and every row has
+    # the Benettin exponent of each resolution
+    wave = table[table.solver == "wave"]
+    assert all(np.isfinite(wave.dq_starts)) and all(table.benettin.str.count(":") == 2)
     assert all("resolutions tried" in t for t, c in zip(table.text, table["class"]) if c == "not converged")
     # the next default run redraws the report (its inputs now include the study), nothing else
     assert study["plan_after"] == {"report": 1}
@@ -96,11 +110,13 @@ def test_snakemake_dynamics_runs_the_study_then_the_report_reads_it(study):
 
 
 def test_stage_jobs_import_exactly_their_code_inputs(tree, study):
-    """Union over each rule's jobs: the script's imports and, for fsle_chunk, every solver's twin entry."""
+    """Union over each rule's jobs: the script's imports and, for fsle_chunk, every solver's twin entry
+    (fsle_group: those of the piecewise isometries, whose study sweeps it runs)."""
 
     traced = tree.traced_modules()
     for rule, script in SCRIPTS.items():
         solvers = _config()["numerics"]["solvers"]
-        extra = [m for name in solvers for m in get(name).code_modules("dynamics")] if rule == "fsle_chunk" else []
+        runs = {"fsle_chunk": solvers, "fsle_group": [n for n in solvers if get(n).piecewise_isometry]}.get(rule, [])
+        extra = [m for name in runs for m in get(name).code_modules("dynamics")]
         graph = {module_name(p) for p in dependencies(ROOT / "workflow" / "scripts" / script, *extra)}
         assert traced[script] == graph, (rule, sorted(traced[script] ^ graph))

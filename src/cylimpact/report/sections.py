@@ -121,9 +121,10 @@ def converged_section(cfg: dict, srcs: dict) -> tuple[str, str] | None:
     study, when it exists), and whether the converged answers agree (report.compare.converged_label)."""
     from cylimpact.report.compare import combined_label, converged_label
     from cylimpact.report.dynamics import (BENETTIN_LIMITS, answers, benettin_text, convergence_table, own_text,
-                                           regime_of)
+                                           regime_of, substep_answers)
 
     conv = convergence_table(cfg)
+    sub = substep_answers(conv)
     per = {}
     for s, src in srcs.items():
         fsle, fig = _fsle_table(src)
@@ -139,6 +140,11 @@ def converged_section(cfg: dict, srcs: dict) -> tuple[str, str] | None:
             row[f"{s}: Benettin (1/s)"] = benettin_text(chaos, de)
             row[f"{s}: λ(δ), default run"] = own_text(fsle, de)
             row[f"{s}: converged λ(δ)"] = ans[de]["text"] if de in ans else "not computed (snakemake dynamics)"
+        if sub:                                  # the wave solver's sub-step switch (a study variant): no claim reads it
+            a = sub.get(de)
+            row["wave sub-step: converged λ(δ)"] = a["text"] if a else "–"
+            row["wave sub-step: Benettin against h (1/s)"] = (
+                (a["benettin"] + ("; two finest agree" if a["benettin_agree"] else "; not converged in h")) if a and a["benettin"] else "–")
         pair = [per[s][2].get(de) for s in per]
         label = converged_label(*pair[:2]) if len(pair) >= 2 else "one method only"
         row["methods"] = label

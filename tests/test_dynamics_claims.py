@@ -153,3 +153,30 @@ def test_inconclusive_benettin_ranges_are_never_mixed_and_leave_the_methods_unde
     for other in (wave, split):
         t = compare_methods({"modal": pd.DataFrame(modal), "wave": pd.DataFrame(other)}).set_index("id")
         assert t.loc["X1", "methods"] == "undecided"
+
+
+def _conv_row(solver, variant, de, cls, benettin="", agree=False):
+    return {"solver": solver, "variant": variant, "delta_e": de, "class": cls, "scale_lo": 1e-8, "scale_hi": 1e-6,
+            "lambda_per_s": 90.0 if cls == "chaotic" else np.nan, "lambda_err_per_s": 9.0 if cls == "chaotic" else np.nan,
+            "text": f"{cls} ({solver} {variant or 'step'})", "resolutions": "h = 0.5 mm, h = 0.25 mm",
+            "benettin": benettin, "benettin_agree": agree}
+
+
+def test_the_sub_step_variant_is_printed_beside_the_claims_but_never_decides_them():
+    """convergence.csv with the wave solver's step rows (regular) and its sub-step rows (chaotic at 1.0):
+    the wave answers (and so X2) are the step switch's; the note of X2 carries the sub-step switch's
+    answer and its Benettin exponent against h with whether the two finest agree."""
+    from cylimpact.report.dynamics import answers, substep_answers
+
+    conv = pd.DataFrame([_conv_row("wave", "", 0.6, "regular"), _conv_row("wave", "", 1.0, "regular"),
+                         _conv_row("wave", "substep", 1.0, "chaotic", "h = 0.5 mm: 128 ± 25; h = 0.25 mm: 48 ± 5.5"),
+                         _conv_row("modal", "", 1.0, "regular")])
+    ans, sub = answers(conv, "wave"), substep_answers(conv)
+    assert {de: a["class"] for de, a in ans.items()} == {0.6: "regular", 1.0: "regular"}
+    assert list(sub) == [1.0] and sub[1.0]["class"] == "chaotic"
+    x2 = next(r for r in converged_claims(ans, "wave", None, sub) if r["id"] == "X2")
+    assert x2["verdict"] == "agrees"
+    assert "[sub-step switch: chaotic (wave substep); Benettin against h h = 0.5 mm: 128 ± 25; h = 0.25 mm: 48 ± 5.5 1/s " \
+           "(the two finest differ beyond 2 errors: not converged in h)]" in x2["note"]
+    # a table without the variant column (before the study ran variants) reads as before
+    assert answers(conv.drop(columns=["variant"]).iloc[:2], "wave").keys() == {0.6, 1.0} and substep_answers(conv.drop(columns=["variant"])) == {}

@@ -111,7 +111,8 @@ def test_snakemake_dynamics_runs_the_study_then_the_report_reads_it(study):
 
 def test_stage_jobs_import_exactly_their_code_inputs(tree, study):
     """Union over each rule's jobs: the script's imports and, for fsle_chunk, every solver's twin entry
-    (fsle_group: those of the piecewise isometries, whose study sweeps it runs)."""
+    (fsle_group: those of the piecewise isometries, whose study sweeps it runs; its code inputs may also
+    hold the eigen-table readers, which pipeline.simulate imports lazily for modal chunks only)."""
 
     traced = tree.traced_modules()
     for rule, script in SCRIPTS.items():
@@ -119,4 +120,10 @@ def test_stage_jobs_import_exactly_their_code_inputs(tree, study):
         runs = {"fsle_chunk": solvers, "fsle_group": [n for n in solvers if get(n).piecewise_isometry]}.get(rule, [])
         extra = [m for name in runs for m in get(name).code_modules("dynamics")]
         graph = {module_name(p) for p in dependencies(ROOT / "workflow" / "scripts" / script, *extra)}
+        if rule == "fsle_group":
+            # its jobs never read eigen-tables (pipeline.simulate.chunk_eigen imports them lazily, for
+            # the modal chunks): the code inputs may hold those modules beyond what its jobs import
+            lazy = {module_name(p) for p in dependencies("cylimpact.io.eigen")}
+            assert traced[script] <= graph and graph - traced[script] <= lazy, (rule, sorted(traced[script] ^ graph))
+            continue
         assert traced[script] == graph, (rule, sorted(traced[script] ^ graph))

@@ -51,6 +51,7 @@ import dataclasses
 
 import numpy as np
 
+from cylimpact.analysis.chaos import largest_lyapunov
 from cylimpact.analysis.fsle import (FSLEResult, VERDICT_RULE, _admissible, finite_size_lyapunov, fsle_verdict,
                                      ladder, quantisation_scale)
 from cylimpact.analysis.transient import settling_time
@@ -259,8 +260,6 @@ def benettin(twin, settings: dict, t0: float) -> dict:
     """The Benettin exponent of the twin over [t0, t0 + benettin_ms] (renormalised every
     benettin_renorm_ms at d = benettin_d0, the first 10 intervals discarded, 10 batches); NaN when
     the twin has stopped."""
-    from cylimpact.analysis.chaos import largest_lyapunov
-
     s = {**DYNAMICS_DEFAULTS, **settings}
     T, tau = float(s["benettin_ms"]) * 1e-3, float(s["benettin_renorm_ms"]) * 1e-3
     out = {"benettin_per_s": np.nan, "benettin_err_per_s": np.nan, "benettin_t0_s": t0, "benettin_t1_s": t0 + T}

@@ -106,6 +106,6 @@ def substep_text(sub: dict, de: float) -> str:
     a = sub.get(round(float(de), 9))
     if a is None:
         return ""
-    ben = (f"; Benettin against h {a['benettin']} 1/s ({'the two finest agree: a third number' if a['benettin_agree'] else 'not converged in h: no third number'})"
+    ben = (f"; Benettin against h {a['benettin']} 1/s ({'the two finest agree within 2 errors' if a['benettin_agree'] else 'the two finest differ beyond 2 errors: not converged in h'})"
            if a["benettin"] else "")
     return f" [sub-step switch: {a['text']}{ben}]"

@@ -95,7 +95,8 @@ def _panel(ax, de, own, study_runs, conv_row, settings, sub_row=None):
         for j, (r, a) in enumerate(these):
             lab = short_label(r)
             shade = 0.85 * (1 - j / max(len(these) - 1, 1))
-            label = lab + (" sub-step" if sub else " (= default run)" if lab in mine else "") + _benettin_label(r)
+            tag = (" (sub-step switch)" if "sub-step" not in lab else "") if sub else " (= default run)" if lab in mine else ""
+            label = lab + tag + _benettin_label(r)
             _draw_curve(ax, r, a, settings, (cmap_sub(0.75 * shade) if sub else cmap(shade)), label, substep=sub)
     if not items:
         for r, a in own:
@@ -114,8 +115,8 @@ def _panel(ax, de, own, study_runs, conv_row, settings, sub_row=None):
         body = str(conv_row["text"])
         if sub_row is not None:
             ben = str(sub_row.get("benettin", "") or "")
-            body += (f" | sub-step switch: {sub_row['class']}" + (f"; Benettin {'converged' if bool(sub_row['benettin_agree']) else 'not converged'} in h"
-                                                                  if ben and ben != "nan" else ""))
+            agree = "two finest h agree" if bool(sub_row["benettin_agree"]) else "two finest h differ"
+            body += f" | sub-step switch: {sub_row['class']}" + (f"; its Benettin exponent: {agree}" if ben and ben != "nan" else "")
         colour = CLASS_COLOURS.get(str(conv_row["class"]), "k")
     else:
         verdicts = "; ".join(f"{r.verdict}" for r, _ in own)

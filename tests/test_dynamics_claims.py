@@ -171,7 +171,8 @@ def test_the_sub_step_variant_is_printed_beside_the_claims_but_never_decides_the
     conv = pd.DataFrame([_conv_row("wave", "", 0.6, "regular"), _conv_row("wave", "", 1.0, "regular"),
                          _conv_row("wave", "substep", 1.0, "chaotic", "h = 0.5 mm: 128 ± 25; h = 0.25 mm: 48 ± 5.5"),
                          _conv_row("modal", "", 1.0, "regular")])
-    ans, sub = answers(conv, "wave"), substep_answers(conv)
+    ans, sub = answers(conv, "wave"), substep_answers(conv, "wave")
+    assert substep_answers(conv, "modal") == {}          # the sub-step rows are the wave solver's
     assert {de: a["class"] for de, a in ans.items()} == {0.6: "regular", 1.0: "regular"}
     assert list(sub) == [1.0] and sub[1.0]["class"] == "chaotic"
     x2 = next(r for r in converged_claims(ans, "wave", None, sub) if r["id"] == "X2")
@@ -179,4 +180,4 @@ def test_the_sub_step_variant_is_printed_beside_the_claims_but_never_decides_the
     assert "[sub-step switch: chaotic (wave substep); Benettin against h h = 0.5 mm: 128 ± 25; h = 0.25 mm: 48 ± 5.5 1/s " \
            "(the two finest differ beyond 2 errors: not converged in h)]" in x2["note"]
     # a table without the variant column (before the study ran variants) reads as before
-    assert answers(conv.drop(columns=["variant"]).iloc[:2], "wave").keys() == {0.6, 1.0} and substep_answers(conv.drop(columns=["variant"])) == {}
+    assert answers(conv.drop(columns=["variant"]).iloc[:2], "wave").keys() == {0.6, 1.0} and substep_answers(conv.drop(columns=["variant"]), "wave") == {}

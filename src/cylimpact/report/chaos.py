@@ -140,7 +140,7 @@ def evaluate(cfg: dict, src) -> list:
     conv = convergence_table(cfg)
     ans = answers(conv, src.solver)
     if ans:
-        return converged_claims(ans, src.solver, chaos, substep_answers(conv) if src.solver == "wave" else None)
+        return converged_claims(ans, src.solver, chaos, substep_answers(conv, src.solver) or None)
     rows = chaos_claims(chaos, src.solver)
     return [{**r, "note": (r["note"] + "; " if r["note"] else "") + "converged lambda(delta): the convergence study "
              "was not run (snakemake dynamics)"} if r["id"] == "X6" else r for r in rows]

@@ -88,12 +88,13 @@ def regime_of(de: float) -> str:
     return ""
 
 
-def substep_answers(conv: pd.DataFrame | None) -> dict:
-    """{delta_e: {class, text, resolutions, benettin, benettin_agree}} of the wave solver's sub-step
-    switch in convergence.csv (its variant 'substep'), or {} when the study did not run it."""
+def substep_answers(conv: pd.DataFrame | None, solver: str) -> dict:
+    """{delta_e: {class, text, resolutions, benettin, benettin_agree}} of the solver's sub-step switch
+    variant in convergence.csv (rows of `solver` with variant 'substep'), or {} when the study did not
+    run one (a solver without that switch has none)."""
     if conv is None or "variant" not in conv:
         return {}
-    sub = conv[conv["variant"].fillna("").astype(str) == "substep"]
+    sub = conv[(conv["variant"].fillna("").astype(str) == "substep") & (conv["solver"].astype(str) == str(solver))]
     return {round(float(r["delta_e"]), 9): {"class": str(r["class"]), "text": str(r["text"]),
                                             "resolutions": str(r["resolutions"]), "benettin": str(r["benettin"] or ""),
                                             "benettin_agree": bool(r["benettin_agree"])}

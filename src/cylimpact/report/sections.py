@@ -124,7 +124,7 @@ def converged_section(cfg: dict, srcs: dict) -> tuple[str, str] | None:
                                            regime_of, substep_answers)
 
     conv = convergence_table(cfg)
-    sub = substep_answers(conv)
+    sub = {s: a for s in srcs if (a := substep_answers(conv, s))}      # sub-step switch variants, if run
     per = {}
     for s, src in srcs.items():
         fsle, fig = _fsle_table(src)
@@ -140,10 +140,10 @@ def converged_section(cfg: dict, srcs: dict) -> tuple[str, str] | None:
             row[f"{s}: Benettin (1/s)"] = benettin_text(chaos, de)
             row[f"{s}: λ(δ), default run"] = own_text(fsle, de)
             row[f"{s}: converged λ(δ)"] = ans[de]["text"] if de in ans else "not computed (snakemake dynamics)"
-        if sub:                                  # the wave solver's sub-step switch (a study variant): no claim reads it
-            a = sub.get(de)
-            row["wave sub-step: converged λ(δ)"] = a["text"] if a else "–"
-            row["wave sub-step: Benettin against h (1/s)"] = (
+        for s, by_de in sub.items():             # a solver's sub-step switch (a study variant): no claim reads it
+            a = by_de.get(de)
+            row[f"{s} sub-step: converged λ(δ)"] = a["text"] if a else "–"
+            row[f"{s} sub-step: Benettin against h (1/s)"] = (
                 (a["benettin"] + ("; two finest agree" if a["benettin_agree"] else "; not converged in h")) if a and a["benettin"] else "–")
         pair = [per[s][2].get(de) for s in per]
         label = converged_label(*pair[:2]) if len(pair) >= 2 else "one method only"

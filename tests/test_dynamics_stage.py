@@ -179,14 +179,15 @@ def test_stage_verdict_flags_jumps_that_fsle_verdict_does_not_read():
 
 # ----------------------------------------------------------------------------- the real solvers, through the files
 
+def _undocumented(heading: str, names) -> list:
+    """The names that docs/schema.md's section `heading` does not mention in backticks."""
+    section = (ROOT / "docs" / "schema.md").read_text().split(f"### `{heading}`")[1].split("\n### ")[0]
+    return [n for n in names if f"`{n}`" not in section]
+
+
 def test_fsle_columns_are_documented():
-    doc = (ROOT / "docs" / "schema.md").read_text()
-    section = doc.split("### `fsle.csv`")[1].split("\n### ")[0]
-    for col in FSLE_COLUMNS:
-        assert f"`{col}`" in section, col
-    arrays = doc.split("### `fsle_curves.h5`")[1].split("\n### ")[0]
-    for name in FSLE_ARRAYS:
-        assert f"`{name}`" in arrays, name
+    assert _undocumented("fsle.csv", FSLE_COLUMNS) == []
+    assert _undocumented("fsle_curves.h5", FSLE_ARRAYS) == []
 
 
 @pytest.mark.parametrize("solver,res", [("modal", {"N": 10}), ("wave", {"h_um": 4000})])
@@ -329,10 +330,5 @@ def test_convergence_and_study_columns_are_documented():
     from cylimpact.analysis.dynamics_stage import BENETTIN_COLUMNS, GROUP_COLUMNS
     from cylimpact.pipeline.dynamics_tables import CONVERGENCE_COLUMNS
 
-    doc = (ROOT / "docs" / "schema.md").read_text()
-    conv = doc.split("### `convergence.csv`")[1].split("\n### ")[0]
-    for col in CONVERGENCE_COLUMNS:
-        assert f"`{col}`" in conv, col
-    fsle = doc.split("### `fsle.csv`")[1].split("\n### ")[0]
-    for col in (*BENETTIN_COLUMNS, *GROUP_COLUMNS):
-        assert f"`{col}`" in fsle, col
+    assert _undocumented("convergence.csv", CONVERGENCE_COLUMNS) == []
+    assert _undocumented("fsle.csv", (*BENETTIN_COLUMNS, *GROUP_COLUMNS)) == []
